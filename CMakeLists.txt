@@ -1,0 +1,171 @@
+cmake_minimum_required(VERSION 3.16)
+project(planetary_perception)
+
+# Release with warnings unless told otherwise (catkin build -DCMAKE_BUILD_TYPE=Debug).
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+add_compile_options(-Wall -Wextra)
+
+# ROS packages: used by the glue library and the nodes only.
+find_package(catkin REQUIRED COMPONENTS
+  actionlib_msgs
+  cv_bridge
+  geometry_msgs
+  message_generation
+  pcl_conversions
+  roscpp
+  sensor_msgs
+  std_msgs
+  tf2
+  tf2_ros
+)
+
+# Libraries the ROS-free modules may use.
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(PCL REQUIRED COMPONENTS common)
+find_package(yaml-cpp REQUIRED)
+
+# ---- interfaces ---------------------------------------------------------------------------------
+add_message_files(FILES
+  Registration2D.msg
+  ServoError.msg
+  SkylineFix.msg
+  TubeLocalization.msg
+  TubePose.msg
+)
+add_service_files(FILES
+  ExportDem.srv
+  LocalizeSkyline.srv
+  LocalizeTube.srv
+  SaveMap.srv
+  SelectServoTarget.srv
+)
+add_action_files(FILES
+  ServoToTarget.action
+)
+generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros
+  CATKIN_DEPENDS
+    actionlib_msgs
+    cv_bridge
+    geometry_msgs
+    message_runtime
+    pcl_conversions
+    roscpp
+    sensor_msgs
+    std_msgs
+    tf2
+    tf2_ros
+  DEPENDS EIGEN3 OpenCV PCL YAML_CPP
+)
+
+# All of Debian's ROS headers sit in /usr/include beside OpenCV's and Eigen's, so include paths
+# cannot keep ROS out of the modules: test_ros_free checks their includes and linked libraries.
+include_directories(include)
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+
+# ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
+# Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
+set(PP_MODULES common)
+
+add_library(${PROJECT_NAME}_common
+  src/common/camera_info_io.cpp
+  src/common/camera_model.cpp
+  src/common/config.cpp
+  src/common/rotation_averaging.cpp
+  src/common/se3.cpp
+  src/common/static_frames.cpp
+  src/common/tube_error.cpp
+)
+target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
+
+# ---- ROS glue library: with nodes/, the only code that includes ROS headers --------------------
+add_library(${PROJECT_NAME}_ros
+  src/ros/conversions.cpp
+  src/ros/param_loader.cpp
+  src/ros/tf_lookup.cpp
+)
+target_link_libraries(${PROJECT_NAME}_ros PUBLIC
+  ${PROJECT_NAME}_common ${catkin_LIBRARIES} ${OpenCV_LIBRARIES} ${PCL_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+# ---- nodes ---------------------------------------------------------------------------------------
+set(PP_NODES demo_report rover_frames)
+foreach(node ${PP_NODES})
+  add_executable(${node} nodes/${node}_node.cpp)
+  target_link_libraries(${node} ${PROJECT_NAME}_ros)
+endforeach()
+
+# ---- install -----------------------------------------------------------------------------------
+install(TARGETS ${PP_NODES}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/
+  DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch rviz
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---- tests -------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  set(PP_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+  catkin_add_gtest(test_common
+    test/unit/common/test_camera_info_io.cpp
+    test/unit/common/test_camera_model.cpp
+    test/unit/common/test_config.cpp
+    test/unit/common/test_rotation_averaging.cpp
+    test/unit/common/test_se3.cpp
+    test/unit/common/test_static_frames.cpp
+    test/unit/common/test_tube_error.cpp
+  )
+  target_link_libraries(test_common ${PROJECT_NAME}_common gtest_main)
+  target_compile_definitions(test_common PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
+
+  # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
+  catkin_add_gtest(test_configs test/unit/test_configs.cpp)
+  target_link_libraries(test_configs ${PROJECT_NAME}_common gtest_main)
+  target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
+
+  # No module file includes a ROS header and no module library links a ROS library.
+  set(PP_MODULE_LIBS "")
+  foreach(module ${PP_MODULES})
+    list(APPEND PP_MODULE_LIBS "$<TARGET_FILE:${PROJECT_NAME}_${module}>")
+  endforeach()
+  string(REPLACE ";" "," PP_MODULES_CSV "${PP_MODULES}")
+  string(REPLACE ";" "," PP_MODULE_LIBS_CSV "${PP_MODULE_LIBS}")
+  catkin_add_gtest(test_ros_free test/unit/test_ros_free.cpp)
+  target_link_libraries(test_ros_free gtest_main)
+  target_compile_definitions(test_ros_free PRIVATE
+    PP_SOURCE_DIR="${PP_SOURCE_DIR}" PP_MODULES="${PP_MODULES_CSV}" PP_MODULE_LIBS="${PP_MODULE_LIBS_CSV}")
+  foreach(module ${PP_MODULES})
+    add_dependencies(test_ros_free ${PROJECT_NAME}_${module})
+  endforeach()
+
+  catkin_add_gtest(test_lint test/unit/test_lint.cpp)
+  target_link_libraries(test_lint gtest_main)
+  target_compile_definitions(test_lint PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
+
+  catkin_add_gtest(test_ros_glue
+    test/unit/ros/test_conversions.cpp
+    test/unit/ros/test_param_loader.cpp
+  )
+  target_link_libraries(test_ros_glue ${PROJECT_NAME}_ros gtest_main)
+
+  add_rostest_gtest(test_rover_frames_node test/ros/rover_frames.test test/ros/test_rover_frames.cpp)
+  target_link_libraries(test_rover_frames_node ${PROJECT_NAME}_ros)
+  target_compile_definitions(test_rover_frames_node PRIVATE
+    ROVER_FRAMES_BIN="$<TARGET_FILE:rover_frames>" PP_SOURCE_DIR="${PP_SOURCE_DIR}")
+  add_dependencies(test_rover_frames_node rover_frames)
+endif()

@@ -1,0 +1,56 @@
+# planetary_perception: `make demo` runs the suite on its embedded data, `make test` runs every test.
+# Both install what is missing (Debian packages) and build first.
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+# Debian's ROS python modules live under /usr: its python3 must come before any pyenv on PATH.
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+export PYTHONNOUSERSITE := 1
+unexport PYTHONPATH PYTHONHOME
+
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+WS := $(ROOT)/.ws
+PKG := planetary_perception
+JOBS ?= $(shell nproc)
+BUILD_TYPE ?= Release
+RESULTS := $(WS)/build/$(PKG)/test_results
+SETUP := source $(WS)/devel/setup.bash
+
+.PHONY: all deps build test demo bench lint format clean
+all: build
+
+deps:
+	@bash $(ROOT)/scripts/install_deps.sh $(ROOT)/debian-packages.txt
+
+$(WS)/.catkin_tools:
+	mkdir -p $(WS)/src
+	ln -sfn $(ROOT) $(WS)/src/$(PKG)
+	cd $(WS) && catkin init >/dev/null && \
+	  catkin config --extend-none >/dev/null 2>&1 || true
+	cd $(WS) && catkin config --cmake-args -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
+
+build: deps $(WS)/.catkin_tools
+	cd $(WS) && catkin build $(PKG) --no-status --summarize -j$(JOBS) --make-args all tests
+
+test: build
+	rm -rf $(RESULTS)
+	cd $(WS) && $(SETUP) && catkin build $(PKG) --no-deps --no-status --make-args run_tests -j1 >$(WS)/run_tests.log 2>&1 \
+	  || { tail -n 60 $(WS)/run_tests.log; }
+	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log
+
+# roslaunch exits 0 whatever its nodes did: demo_report's last line says whether the demo worked.
+demo: build
+	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
+	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
+
+bench: build
+	@echo "No benchmarks yet: each node issue adds its own to 'make bench'."
+
+lint: $(WS)/.catkin_tools
+	catkin_lint --strict -W2 $(WS)/src/$(PKG)
+	cd $(ROOT) && find include src nodes test \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format --dry-run --Werror
+
+format:
+	cd $(ROOT) && find include src nodes test \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format -i
+
+clean:
+	rm -rf $(WS)

@@ -1,0 +1,11 @@
+<launch>
+  <!-- The pipeline on the embedded data; demo_report prints what was computed and ends the launch.
+       headless:=true (make demo) runs without rviz. -->
+  <arg name="headless" default="false"/>
+  <include file="$(find planetary_perception)/launch/pipeline.launch"/>
+  <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="true">
+    <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>
+  </node>
+  <node unless="$(arg headless)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find planetary_perception)/rviz/suite.rviz"/>
+</launch>

@@ -1,0 +1,3 @@
+# expect: 'timeout_s': must be positive
+frames: [base_link]
+timeout_s: -3

@@ -1,0 +1,2 @@
+# expect: 'frames': missing (required)
+reference_frame: base_link

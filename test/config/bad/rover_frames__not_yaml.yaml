@@ -1,0 +1,2 @@
+# expect: not valid YAML
+frames: [ {parent: base_link, child: cam
