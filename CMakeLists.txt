@@ -153,6 +153,17 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_ros_free ${PROJECT_NAME}_${module})
   endforeach()
 
+  # debian-packages.txt covers every header the compiler read and every library the programs load.
+  set(PP_BINARIES "")
+  foreach(target ${PP_NODES} ${PROJECT_NAME}_ros)
+    string(APPEND PP_BINARIES " '$<TARGET_FILE:${target}>'")
+  endforeach()
+  catkin_add_gtest(test_package_list test/unit/test_package_list.cpp)
+  target_link_libraries(test_package_list gtest_main)
+  target_compile_definitions(test_package_list PRIVATE
+    PP_SOURCE_DIR="${PP_SOURCE_DIR}" PP_BUILD_DIR="${CMAKE_BINARY_DIR}" PP_BINARIES="${PP_BINARIES}")
+  add_dependencies(test_package_list ${PP_NODES})
+
   catkin_add_gtest(test_lint test/unit/test_lint.cpp)
   target_link_libraries(test_lint gtest_main)
   target_compile_definitions(test_lint PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
