@@ -26,9 +26,10 @@ find_package(catkin REQUIRED COMPONENTS
 
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core features2d imgcodecs imgproc)
 find_package(PCL REQUIRED COMPONENTS common)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
 
 # ---- interfaces ---------------------------------------------------------------------------------
 add_message_files(FILES
@@ -52,7 +53,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib_msgs
     cv_bridge
@@ -74,18 +75,31 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common)
+set(PP_MODULES common world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
   src/common/camera_model.cpp
+  src/common/cli.cpp
   src/common/config.cpp
+  src/common/pose_yaml.cpp
+  src/common/progress.cpp
   src/common/rotation_averaging.cpp
   src/common/se3.cpp
   src/common/static_frames.cpp
   src/common/tube_error.cpp
 )
 target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
+
+# The synthetic planetary world: scenes, renderer, rigs, datasets.
+add_library(${PROJECT_NAME}_world
+  src/world/capture_grid.cpp
+  src/world/noise.cpp
+  src/world/renderer.cpp
+  src/world/rigs.cpp
+  src/world/scene.cpp
+)
+target_link_libraries(${PROJECT_NAME}_world PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Threads::Threads)
 
 # ---- ROS glue library: with nodes/, the only code that includes ROS headers --------------------
 add_library(${PROJECT_NAME}_ros
@@ -104,10 +118,17 @@ foreach(node ${PP_NODES})
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
 
+# ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
+set(PP_TOOLS world_capture_grid)
+foreach(tool ${PP_TOOLS})
+  add_executable(${tool} tools/${tool}.cpp)
+  target_link_libraries(${tool} ${PROJECT_NAME}_world)
+endforeach()
+
 # ---- install -----------------------------------------------------------------------------------
-install(TARGETS ${PP_NODES}
+install(TARGETS ${PP_NODES} ${PP_TOOLS}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

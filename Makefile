@@ -6,6 +6,11 @@ SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
 export PYTHONNOUSERSITE := 1
 unexport PYTHONPATH PYTHONHOME
+# Tests and the demo talk to a master on this machine; a host name that does not resolve (as in a
+# container or chroot) must not break them. An ROS_HOSTNAME or ROS_IP already set is kept.
+ifeq ($(origin ROS_IP),undefined)
+export ROS_HOSTNAME ?= localhost
+endif
 
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 WS := $(ROOT)/.ws

@@ -2,6 +2,8 @@
 
 #include <set>
 
+#include "planetary_perception/common/pose_yaml.h"
+
 namespace planetary_perception {
 
 StaticFrames StaticFrames::fromConfig(ConfigReader& reader) {
@@ -12,24 +14,7 @@ StaticFrames StaticFrames::fromConfig(ConfigReader& reader) {
     StaticFrame f;
     e.require("parent", f.parent, frameId());
     e.require("child", f.child, frameId());
-    std::vector<double> xyz;
-    e.require("xyz_m", xyz, finiteVector(3));
-    const bool has_rpy = e.has("rpy_rad"), has_q = e.has("quaternion_xyzw");
-    if (has_rpy == has_q) e.fail("rpy_rad", "give exactly one of rpy_rad or quaternion_xyzw");
-    Eigen::Matrix3d R;
-    if (has_rpy) {
-      std::vector<double> rpy;
-      e.require("rpy_rad", rpy, finiteVector(3));
-      R = poseFromXyzRpy(Eigen::Vector3d::Zero(), Eigen::Vector3d(rpy[0], rpy[1], rpy[2])).linear();
-    } else {
-      std::vector<double> q;
-      e.require("quaternion_xyzw", q, finiteVector(4));
-      const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
-      if (std::abs(quat.norm() - 1.0) > 1e-3)
-        e.fail("quaternion_xyzw", "must be a unit quaternion (norm " + std::to_string(quat.norm()) + ")");
-      R = quat.normalized().toRotationMatrix();
-    }
-    f.T_parent_child = makePose(R, Eigen::Vector3d(xyz[0], xyz[1], xyz[2]));
+    f.T_parent_child = readPose(e);
     frames.push_back(f);
   }
   try {
