@@ -154,6 +154,13 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_common ${PROJECT_NAME}_common gtest_main)
   target_compile_definitions(test_common PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
+  catkin_add_gtest(test_world
+    test/unit/world/test_capture_grid.cpp
+    test/unit/world/test_renderer.cpp
+    test/unit/world/test_scene.cpp
+  )
+  target_link_libraries(test_world ${PROJECT_NAME}_world gtest_main)
+
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
   target_link_libraries(test_configs ${PROJECT_NAME}_common gtest_main)

@@ -36,7 +36,9 @@ std::string joined(const std::vector<T>& v) {
 }  // namespace
 
 CommandLine::CommandLine(std::string program, std::string description, std::string positional_usage)
-    : program_(std::move(program)), description_(std::move(description)), positional_usage_(std::move(positional_usage)) {}
+    : program_(std::move(program)),
+      description_(std::move(description)),
+      positional_usage_(std::move(positional_usage)) {}
 
 void CommandLine::option(const std::string& name, std::string& value, const std::string& help, bool required) {
   add({name, help, value, required, false, [&value](const std::string& s) {

@@ -10,8 +10,8 @@
 #include <sstream>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/config.h"
@@ -30,8 +30,8 @@ namespace {
 std::string captureId(const std::string& density, double d, double a, double h, const std::string& light,
                       const std::string& rig) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%s_d%03ld_a%03ld_h%03ld_%s_%s", density.c_str(), std::lround(d * 100),
-                std::lround(a), std::lround(h * 100), light.c_str(), rig.c_str());
+  std::snprintf(buf, sizeof buf, "%s_d%03ld_a%03ld_h%03ld_%s_%s", density.c_str(), std::lround(d * 100), std::lround(a),
+                std::lround(h * 100), light.c_str(), rig.c_str());
   return buf;
 }
 
@@ -154,7 +154,8 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
       RenderOptions opt;
       opt.colour = specs.at(c.rig).colour;
       opt.noise_seed = mix64(cfg.seed ^ std::hash<std::string>{}(c.id));
-      const auto pair = renderers.at(c.density)->renderStereo(stereo.at(c.rig), c.T_map_cam, lightings.at(c.light), opt);
+      const auto pair =
+          renderers.at(c.density)->renderStereo(stereo.at(c.rig), c.T_map_cam, lightings.at(c.light), opt);
       c.visible_rocks = visibleRocks(renderers.at(c.density)->scene(), pair.left);
       fs::create_directories(fs::path(folder) / c.density / c.id);
       std::vector<Status> written{writeImage(ds.path(c.left), pair.left.image),
@@ -223,9 +224,9 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
     out << YAML::EndMap << YAML::EndMap;
     const Eigen::Quaterniond q(c.T_map_cam.linear());
     const Eigen::Vector3d t = c.T_map_cam.translation();
-    csv << c.id << ',' << c.density << ',' << c.distance_m << ',' << c.angle_deg << ',' << c.height_m << ','
-        << c.light << ',' << c.rig << ',' << c.visible_rocks << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.x() << ',' << q.y()
-        << ',' << q.z() << ',' << q.w() << ',' << c.left << ',' << c.right << '\n';
+    csv << c.id << ',' << c.density << ',' << c.distance_m << ',' << c.angle_deg << ',' << c.height_m << ',' << c.light
+        << ',' << c.rig << ',' << c.visible_rocks << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.x() << ','
+        << q.y() << ',' << q.z() << ',' << q.w() << ',' << c.left << ',' << c.right << '\n';
   }
   out << YAML::EndSeq << YAML::EndMap;
   if (auto s = writeText(folder + "/index.csv", csv.str()); !s) return R::failure(s.error());

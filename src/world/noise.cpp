@@ -13,8 +13,7 @@ inline double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
 
 double valueNoise3(const Eigen::Vector3d& p, std::uint64_t seed, Eigen::Vector3d* grad) {
   const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy),
-             iz = static_cast<std::int64_t>(fz);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy), iz = static_cast<std::int64_t>(fz);
   const double tx = p.x() - fx, ty = p.y() - fy, tz = p.z() - fz;
   const double u = fade(tx), v = fade(ty), w = fade(tz);
   double c[2][2][2];

@@ -27,8 +27,7 @@ struct Raster {
   std::vector<float> key;
   std::vector<std::int32_t> object, triangle;
 
-  Raster(int width, int height, bool ids)
-      : w(width), h(height), key(static_cast<std::size_t>(width) * height, kEmpty) {
+  Raster(int width, int height, bool ids) : w(width), h(height), key(static_cast<std::size_t>(width) * height, kEmpty) {
     if (ids) {
       object.assign(key.size(), -1);
       triangle.assign(key.size(), -1);
@@ -49,7 +48,8 @@ struct Raster {
     auto edge = [&](int a, int b, float px, float py) {
       return ((s[b].x() - s[a].x()) * (py - s[a].y()) - (s[b].y() - s[a].y()) * (px - s[a].x())) * inv;
     };
-    const float dw0 = -(s[2].y() - s[1].y()) * inv, dw1 = -(s[0].y() - s[2].y()) * inv, dw2 = -(s[1].y() - s[0].y()) * inv;
+    const float dw0 = -(s[2].y() - s[1].y()) * inv, dw1 = -(s[0].y() - s[2].y()) * inv,
+                dw2 = -(s[1].y() - s[0].y()) * inv;
     for (int y = y0; y <= y1; ++y) {
       float w0 = edge(1, 2, static_cast<float>(x0), static_cast<float>(y));
       float w1 = edge(2, 0, static_cast<float>(x0), static_cast<float>(y));
@@ -90,8 +90,8 @@ void forEachTriangle(const Scene& scene, const std::vector<Eigen::Vector3f>& gro
 }
 
 // An orthographic view along -w_axis: screen x along u_axis, y along v_axis, key = w.
-Raster orthoRaster(const Scene& scene, const Eigen::Matrix3d& axes_rows, const Eigen::Vector2d& origin_uv,
-                   double texel, int cols, int rows) {
+Raster orthoRaster(const Scene& scene, const Eigen::Matrix3d& axes_rows, const Eigen::Vector2d& origin_uv, double texel,
+                   int cols, int rows) {
   const Eigen::Matrix3f A = axes_rows.cast<float>();
   auto project = [&](const Eigen::Vector3f& p) {
     const Eigen::Vector3f q = A * p;
@@ -111,12 +111,13 @@ Raster orthoRaster(const Scene& scene, const Eigen::Matrix3d& axes_rows, const E
     for (const auto& v : o.mesh.vertices) ov.back().push_back(project(v));
   }
   Raster r(cols, rows, false);
-  forEachTriangle(scene, gv, ov, [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-                                     std::int32_t obj, std::int32_t tri) {
-    const Eigen::Vector2f s[3] = {a.head<2>(), b.head<2>(), c.head<2>()};
-    const float k[3] = {a.z(), b.z(), c.z()};
-    r.triangleFill(s, k, obj, tri);
-  });
+  forEachTriangle(scene, gv, ov,
+                  [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, std::int32_t obj,
+                      std::int32_t tri) {
+                    const Eigen::Vector2f s[3] = {a.head<2>(), b.head<2>(), c.head<2>()};
+                    const float k[3] = {a.z(), b.z(), c.z()};
+                    r.triangleFill(s, k, obj, tri);
+                  });
   return r;
 }
 
@@ -266,23 +267,25 @@ RenderedImage Renderer::render(const PinholeCamera& cam, const Pose& T_map_cam, 
       r.triangleFill(ss, kk, obj, tri);
     }
   };
-  forEachTriangle(scene_, gv, ov, [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-                                      std::int32_t obj, std::int32_t tri) {
-    if (a.z() < kNear && b.z() < kNear && c.z() < kNear) return;
-    if ((b - a).cross(c - a).dot(a) >= 0) return;  // facing away from the camera
-    const Eigen::Vector3f in[3] = {a, b, c};
-    if (a.z() >= kNear && b.z() >= kNear && c.z() >= kNear) return emit(in, 3, obj, tri);
-    // Clip against the near plane (Sutherland-Hodgman, one plane): at most 4 vertices.
-    Eigen::Vector3f out[4];
-    int n = 0;
-    for (int i = 0; i < 3; ++i) {
-      const Eigen::Vector3f& p = in[i];
-      const Eigen::Vector3f& q = in[(i + 1) % 3];
-      if (p.z() >= kNear) out[n++] = p;
-      if ((p.z() >= kNear) != (q.z() >= kNear)) out[n++] = p + (q - p) * ((kNear - p.z()) / (q.z() - p.z()));
-    }
-    emit(out, n, obj, tri);
-  });
+  forEachTriangle(scene_, gv, ov,
+                  [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, std::int32_t obj,
+                      std::int32_t tri) {
+                    if (a.z() < kNear && b.z() < kNear && c.z() < kNear) return;
+                    if ((b - a).cross(c - a).dot(a) >= 0) return;  // facing away from the camera
+                    const Eigen::Vector3f in[3] = {a, b, c};
+                    if (a.z() >= kNear && b.z() >= kNear && c.z() >= kNear) return emit(in, 3, obj, tri);
+                    // Clip against the near plane (Sutherland-Hodgman, one plane): at most 4 vertices.
+                    Eigen::Vector3f out[4];
+                    int n = 0;
+                    for (int i = 0; i < 3; ++i) {
+                      const Eigen::Vector3f& p = in[i];
+                      const Eigen::Vector3f& q = in[(i + 1) % 3];
+                      if (p.z() >= kNear) out[n++] = p;
+                      if ((p.z() >= kNear) != (q.z() >= kNear))
+                        out[n++] = p + (q - p) * ((kNear - p.z()) / (q.z() - p.z()));
+                    }
+                    emit(out, n, obj, tri);
+                  });
 
   // Shading.
   std::vector<const ShadowMap*> shadows;

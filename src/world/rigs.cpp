@@ -16,7 +16,8 @@ Result<RigSpec> rigSpec(const std::string& name) {
 }
 
 StereoCamera makeStereo(const RigSpec& spec, double scale) {
-  const int w = static_cast<int>(std::lround(spec.width * scale)), h = static_cast<int>(std::lround(spec.height * scale));
+  const int w = static_cast<int>(std::lround(spec.width * scale)),
+            h = static_cast<int>(std::lround(spec.height * scale));
   const double f = 0.5 * w / std::tan(0.5 * spec.hfov_deg * M_PI / 180.0);
   const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1);
   return StereoCamera(PinholeCamera(f, f, cx, cy, w, h), spec.baseline_m, cx);

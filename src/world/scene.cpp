@@ -21,12 +21,22 @@ constexpr double kDeg = M_PI / 180.0;
 Mesh icosphere(int subdivisions) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   Mesh m;
-  for (const auto& v : std::vector<Eigen::Vector3d>{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}})
+  for (const auto& v : std::vector<Eigen::Vector3d>{{-1, t, 0},
+                                                    {1, t, 0},
+                                                    {-1, -t, 0},
+                                                    {1, -t, 0},
+                                                    {0, -1, t},
+                                                    {0, 1, t},
+                                                    {0, -1, -t},
+                                                    {0, 1, -t},
+                                                    {t, 0, -1},
+                                                    {t, 0, 1},
+                                                    {-t, 0, -1},
+                                                    {-t, 0, 1}})
     m.vertices.push_back(v.normalized().cast<float>());
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  m.triangles = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                 {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<int, int>, int> midpoint;
     auto mid = [&](int a, int b) {
@@ -104,9 +114,7 @@ Eigen::Vector3f jitterColour(Rng& rng, const Eigen::Vector3f& base, double brigh
 
 // ---- Heightfield -------------------------------------------------------------------------------
 
-bool Heightfield::contains(double x, double y) const {
-  return x >= x0_m && y >= y0_m && x <= xMax() && y <= yMax();
-}
+bool Heightfield::contains(double x, double y) const { return x >= x0_m && y >= y0_m && x <= xMax() && y <= yMax(); }
 
 double Heightfield::height(double x, double y) const {
   const double fx = std::clamp((x - x0_m) / resolution_m, 0.0, nx - 1.0);
@@ -123,8 +131,10 @@ Eigen::Vector3d Heightfield::normal(double x, double y) const {
   const double fy = std::clamp((y - y0_m) / resolution_m, 0.0, ny - 1.0);
   const int ix = std::min(static_cast<int>(fx), nx - 2), iy = std::min(static_cast<int>(fy), ny - 2);
   const double tx = fx - ix, ty = fy - iy;
-  const double dzdx = ((1 - ty) * (at(ix + 1, iy) - at(ix, iy)) + ty * (at(ix + 1, iy + 1) - at(ix, iy + 1))) / resolution_m;
-  const double dzdy = ((1 - tx) * (at(ix, iy + 1) - at(ix, iy)) + tx * (at(ix + 1, iy + 1) - at(ix + 1, iy))) / resolution_m;
+  const double dzdx =
+      ((1 - ty) * (at(ix + 1, iy) - at(ix, iy)) + ty * (at(ix + 1, iy + 1) - at(ix, iy + 1))) / resolution_m;
+  const double dzdy =
+      ((1 - tx) * (at(ix, iy + 1) - at(ix, iy)) + tx * (at(ix + 1, iy + 1) - at(ix + 1, iy))) / resolution_m;
   return Eigen::Vector3d(-dzdx, -dzdy, 1.0).normalized();
 }
 
@@ -202,9 +212,11 @@ SceneConfig SceneConfig::fromConfig(ConfigReader& r) {
   r.read("drift_height_m", c.drift_height_m, inRange(0.0, 0.5));
   r.read("wind_from_deg", c.wind_from_deg, inRange(-360.0, 360.0));
   r.read("dust", c.dust, inRange(0.0, 1.0));
-  if (c.rock_min_diameter_m > c.rock_max_diameter_m) r.fail("rock_min_diameter_m", "must not exceed rock_max_diameter_m");
+  if (c.rock_min_diameter_m > c.rock_max_diameter_m)
+    r.fail("rock_min_diameter_m", "must not exceed rock_max_diameter_m");
   if (c.rock_burial_min > c.rock_burial_max) r.fail("rock_burial_min", "must not exceed rock_burial_max");
-  if (c.crater_min_radius_m > c.crater_max_radius_m) r.fail("crater_min_radius_m", "must not exceed crater_max_radius_m");
+  if (c.crater_min_radius_m > c.crater_max_radius_m)
+    r.fail("crater_min_radius_m", "must not exceed crater_max_radius_m");
   if (c.mound_min_radius_m > c.mound_max_radius_m) r.fail("mound_min_radius_m", "must not exceed mound_max_radius_m");
   const double cells = (c.size_x_m / c.resolution_m + 1) * (c.size_y_m / c.resolution_m + 1);
   if (cells > 5e7)
@@ -376,11 +388,13 @@ Scene generateScene(const SceneConfig& cfg) {
   const Fbm dunes{cfg.dune_wavelength_m, 3, 0.45, 2.0, rng.next()};
   const Fbm wander{cfg.ripple_wavelength_m * 6, 2, 0.5, 2.0, rng.next()};
   const Fbm rough{0.04, 3, 0.5, 2.0, rng.next()};
-  const Eigen::Vector2d ripple_dir(std::sin(cfg.ripple_direction_deg * kDeg), std::cos(cfg.ripple_direction_deg * kDeg));
+  const Eigen::Vector2d ripple_dir(std::sin(cfg.ripple_direction_deg * kDeg),
+                                   std::cos(cfg.ripple_direction_deg * kDeg));
   std::vector<Bump> craters, mounds;
   for (int k = 0; k < cfg.craters; ++k)
     craters.push_back({{rng.uniform(g.x0_m, g.xMax()), rng.uniform(g.y0_m, g.yMax())},
-                       rng.uniform(cfg.crater_min_radius_m, cfg.crater_max_radius_m), 0.0});
+                       rng.uniform(cfg.crater_min_radius_m, cfg.crater_max_radius_m),
+                       0.0});
   for (auto& c : craters) c.height = c.radius * rng.uniform(0.12, 0.2);  // depth/diameter of fresh craters
   for (int k = 0; k < cfg.mounds; ++k)
     mounds.push_back({{rng.uniform(g.x0_m, g.xMax()), rng.uniform(g.y0_m, g.yMax())},
@@ -389,11 +403,11 @@ Scene generateScene(const SceneConfig& cfg) {
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       const double x = g.x0_m + ix * g.resolution_m, y = g.y0_m + iy * g.resolution_m;
-      const double phase = 2 * M_PI * (ripple_dir.dot(Eigen::Vector2d(x, y)) / cfg.ripple_wavelength_m) +
-                           2.5 * wander(x, y);
+      const double phase =
+          2 * M_PI * (ripple_dir.dot(Eigen::Vector2d(x, y)) / cfg.ripple_wavelength_m) + 2.5 * wander(x, y);
       const double ripple = std::sin(phase) + 0.25 * std::sin(2 * phase);  // steeper lee side
-      double z = cfg.dune_amplitude_m * dunes(x, y) + 0.8 * cfg.ripple_amplitude_m * ripple +
-                 cfg.roughness_m * rough(x, y);
+      double z =
+          cfg.dune_amplitude_m * dunes(x, y) + 0.8 * cfg.ripple_amplitude_m * ripple + cfg.roughness_m * rough(x, y);
       for (const auto& c : craters) z += craterProfile((Eigen::Vector2d(x, y) - c.centre).norm(), c.radius, c.height);
       for (const auto& m : mounds) z += moundProfile((Eigen::Vector2d(x, y) - m.centre).norm(), m.radius, m.height);
       g.z[static_cast<std::size_t>(iy) * g.nx + ix] = static_cast<float>(z);
@@ -452,8 +466,8 @@ Scene generateScene(const SceneConfig& cfg) {
   }
   place(static_cast<int>(std::lround(cfg.rocks_per_m2 * area)), cfg.rock_min_diameter_m, cfg.rock_max_diameter_m, 2.0,
         rock_subdivisions, 0.0);
-  place(static_cast<int>(std::lround(cfg.pebbles_per_m2 * area)), 0.02, std::min(0.08, cfg.rock_min_diameter_m), 1.0,
-        2, 0.0);
+  place(static_cast<int>(std::lround(cfg.pebbles_per_m2 * area)), 0.02, std::min(0.08, cfg.rock_min_diameter_m), 1.0, 2,
+        0.0);
 
   // Drifts, deposited after the rocks and the tube: sand piled on the windward side of rocks with a
   // tail in their lee, and a drift along the tube.
@@ -463,8 +477,10 @@ Scene generateScene(const SceneConfig& cfg) {
     for (const auto& p : placed) {
       if (p.diameter < 0.1) continue;
       const double h = cfg.drift_height_m * std::min(1.0, p.diameter / 0.3);
-      ridges.push_back({p.xy - wind_to * 0.45 * p.diameter, p.xy - wind_to * 0.75 * p.diameter, 0.45 * p.diameter, h, 0.6});
-      ridges.push_back({p.xy + wind_to * 0.3 * p.diameter, p.xy + wind_to * 2.5 * p.diameter, 0.3 * p.diameter, 0.8 * h, 1.0});
+      ridges.push_back(
+          {p.xy - wind_to * 0.45 * p.diameter, p.xy - wind_to * 0.75 * p.diameter, 0.45 * p.diameter, h, 0.6});
+      ridges.push_back(
+          {p.xy + wind_to * 0.3 * p.diameter, p.xy + wind_to * 2.5 * p.diameter, 0.3 * p.diameter, 0.8 * h, 1.0});
     }
   if (cfg.tube && cfg.tube_drift_m > 0) {
     const double half = cfg.tube_length_m / 2 + 0.02;
@@ -472,7 +488,8 @@ Scene generateScene(const SceneConfig& cfg) {
   }
   for (const Ridge& ridge : ridges) {
     const double reach = ridge.half_width + 0.01;
-    const Eigen::Vector2d lo = ridge.a.cwiseMin(ridge.b).array() - reach, hi = ridge.a.cwiseMax(ridge.b).array() + reach;
+    const Eigen::Vector2d lo = ridge.a.cwiseMin(ridge.b).array() - reach,
+                          hi = ridge.a.cwiseMax(ridge.b).array() + reach;
     const int ix0 = std::max(0, static_cast<int>((lo.x() - g.x0_m) / g.resolution_m));
     const int ix1 = std::min(g.nx - 1, static_cast<int>((hi.x() - g.x0_m) / g.resolution_m) + 1);
     const int iy0 = std::max(0, static_cast<int>((lo.y() - g.y0_m) / g.resolution_m));

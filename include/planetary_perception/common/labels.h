@@ -14,11 +14,16 @@ inline constexpr std::uint8_t kUnknown = 255;
 
 inline const char* name(std::uint8_t label) {
   switch (label) {
-    case kSand: return "sand";
-    case kRock: return "rock";
-    case kTube: return "tube";
-    case kSky: return "sky";
-    default: return "unknown";
+    case kSand:
+      return "sand";
+    case kRock:
+      return "rock";
+    case kTube:
+      return "tube";
+    case kSky:
+      return "sky";
+    default:
+      return "unknown";
   }
 }
 

@@ -49,7 +49,7 @@ struct Capture {
   std::string id;
   std::string density, light, rig;
   double distance_m = 0, angle_deg = 0, height_m = 0;
-  Pose T_map_cam;  ///< left optical frame
+  Pose T_map_cam;         ///< left optical frame
   int visible_rocks = 0;  ///< rocks of 10 cm or more covering at least 0.05 % of the left image
   std::string left, right, labels_left, labels_right, depth_left;  ///< paths relative to the folder
 };

@@ -41,9 +41,7 @@ class Rng {
     const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
   }
-  int uniformInt(int lo, int hi_inclusive) {
-    return lo + static_cast<int>(uniform() * (hi_inclusive - lo + 1));
-  }
+  int uniformInt(int lo, int hi_inclusive) { return lo + static_cast<int>(uniform() * (hi_inclusive - lo + 1)); }
 
  private:
   std::uint64_t state_;

@@ -58,10 +58,10 @@ struct RenderOptions {
 };
 
 struct RenderedImage {
-  cv::Mat image;      ///< CV_8UC3 (BGR) or CV_8UC1
-  cv::Mat labels;     ///< CV_8UC1, labels::kSand / kRock / kTube / kSky
-  cv::Mat depth;      ///< CV_32FC1, z along the optical axis [m]; +inf on sky (REP 118)
-  cv::Mat object_id;  ///< CV_32SC1: -1 sky, 0 sand, 1 + index into Scene::objects
+  cv::Mat image;          ///< CV_8UC3 (BGR) or CV_8UC1
+  cv::Mat labels;         ///< CV_8UC1, labels::kSand / kRock / kTube / kSky
+  cv::Mat depth;          ///< CV_32FC1, z along the optical axis [m]; +inf on sky (REP 118)
+  cv::Mat object_id;      ///< CV_32SC1: -1 sky, 0 sand, 1 + index into Scene::objects
   double exposure = 1.0;  ///< the exposure used (pass it on to render the other camera of a pair)
 };
 

@@ -107,7 +107,7 @@ struct SceneObject {
   std::uint8_t label;  ///< labels::kRock or labels::kTube
   Material material;
   Mesh mesh;
-  Pose T_map_object;  ///< object frame: textures are attached to it
+  Pose T_map_object;       ///< object frame: textures are attached to it
   Eigen::Vector3f albedo;  ///< mean RGB reflectance
   std::uint64_t texture_seed;
   double size_m;  ///< largest extent (rock diameter, tube length)
