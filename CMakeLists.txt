@@ -15,19 +15,23 @@ find_package(catkin REQUIRED COMPONENTS
   actionlib_msgs
   cv_bridge
   geometry_msgs
+  image_transport
   message_generation
   pcl_conversions
+  rosbag
   roscpp
   sensor_msgs
   std_msgs
   tf2
+  tf2_msgs
   tf2_ros
 )
 
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core features2d imgcodecs imgproc)
-find_package(PCL REQUIRED COMPONENTS common)
+find_package(PCL REQUIRED COMPONENTS common io)
+find_package(GDAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -58,14 +62,17 @@ catkin_package(
     actionlib_msgs
     cv_bridge
     geometry_msgs
+    image_transport
     message_runtime
     pcl_conversions
+    rosbag
     roscpp
     sensor_msgs
     std_msgs
     tf2
+    tf2_msgs
     tf2_ros
-  DEPENDS EIGEN3 OpenCV PCL YAML_CPP
+  DEPENDS EIGEN3 GDAL OpenCV PCL YAML_CPP
 )
 
 # All of Debian's ROS headers sit in /usr/include beside OpenCV's and Eigen's, so include paths
@@ -94,12 +101,17 @@ target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
 # The synthetic planetary world: scenes, renderer, rigs, datasets.
 add_library(${PROJECT_NAME}_world
   src/world/capture_grid.cpp
+  src/world/closeup.cpp
+  src/world/depot_publisher_config.cpp
+  src/world/export.cpp
   src/world/noise.cpp
   src/world/renderer.cpp
   src/world/rigs.cpp
   src/world/scene.cpp
+  src/world/sequence.cpp
 )
-target_link_libraries(${PROJECT_NAME}_world PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Threads::Threads)
+target_link_libraries(${PROJECT_NAME}_world PUBLIC
+  ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} ${PCL_LIBRARIES} GDAL::GDAL Threads::Threads)
 
 # ---- ROS glue library: with nodes/, the only code that includes ROS headers --------------------
 add_library(${PROJECT_NAME}_ros
@@ -112,21 +124,28 @@ target_link_libraries(${PROJECT_NAME}_ros PUBLIC
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # ---- nodes ---------------------------------------------------------------------------------------
-set(PP_NODES demo_report rover_frames)
+set(PP_NODES demo_report depot_publisher rover_frames)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
+target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
-set(PP_TOOLS world_capture_grid)
+set(PP_TOOLS world_capture_grid world_closeups world_export)
 foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
+# Tools that also write ROS files (bags).
+set(PP_ROS_TOOLS world_sequence)
+foreach(tool ${PP_ROS_TOOLS})
+  add_executable(${tool} tools/${tool}.cpp)
+  target_link_libraries(${tool} ${PROJECT_NAME}_world ${PROJECT_NAME}_ros)
+endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-install(TARGETS ${PP_NODES} ${PP_TOOLS}
+install(TARGETS ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -163,7 +182,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
-  target_link_libraries(test_configs ${PROJECT_NAME}_common gtest_main)
+  target_link_libraries(test_configs ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
   # No module file includes a ROS header and no module library links a ROS library.
@@ -201,6 +220,37 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/ros/test_param_loader.cpp
   )
   target_link_libraries(test_ros_glue ${PROJECT_NAME}_ros gtest_main)
+
+  # A small capture dataset for the tests, made by the build.
+  set(PP_TEST_DEPOT ${CMAKE_BINARY_DIR}/test_data/depot)
+  add_custom_command(OUTPUT ${PP_TEST_DEPOT}/index.yaml
+    COMMAND world_capture_grid --out ${PP_TEST_DEPOT} --densities sparse --distances 1,2 --angles 0,90,180
+      --heights 1.6 --lights all,east --rigs grasshopper --scale 0.1 --quiet
+    DEPENDS world_capture_grid
+    COMMENT "Rendering the test depot")
+  add_custom_target(pp_test_depot DEPENDS ${PP_TEST_DEPOT}/index.yaml)
+
+  # (add_rostest_gtest cannot pass launch arguments: the executable and the rostest separately.)
+  add_executable(test_depot_publisher_node EXCLUDE_FROM_ALL test/ros/test_depot_publisher.cpp)
+  target_link_libraries(test_depot_publisher_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_world)
+  add_dependencies(test_depot_publisher_node depot_publisher pp_test_depot)
+  add_dependencies(tests test_depot_publisher_node)
+  add_rostest(test/ros/depot_publisher.test ARGS dataset:=${PP_TEST_DEPOT} DEPENDENCIES test_depot_publisher_node)
+
+  # A 12-frame stereo sequence (EuRoC layout and bag) for the bag-replay rostest.
+  set(PP_TEST_SEQUENCE ${CMAKE_BINARY_DIR}/test_data/sequence)
+  add_custom_command(OUTPUT ${PP_TEST_SEQUENCE}/sequence.bag
+    COMMAND world_sequence --out ${PP_TEST_SEQUENCE} --bag ${PP_TEST_SEQUENCE}/sequence.bag
+      --scene ${PP_SOURCE_DIR}/test/data/small_site.yaml --radius-x 5 --radius-y 4 --frames 12 --scale 0.5 --quiet
+    DEPENDS world_sequence ${PP_SOURCE_DIR}/test/data/small_site.yaml
+    COMMENT "Rendering the test sequence")
+  add_custom_target(pp_test_sequence DEPENDS ${PP_TEST_SEQUENCE}/sequence.bag)
+  add_executable(test_sequence_replay EXCLUDE_FROM_ALL test/ros/test_sequence_replay.cpp)
+  target_link_libraries(test_sequence_replay ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros)
+  add_dependencies(test_sequence_replay pp_test_sequence)
+  add_dependencies(tests test_sequence_replay)
+  add_rostest(test/ros/sequence_replay.test DEPENDENCIES test_sequence_replay
+    ARGS bag:=${PP_TEST_SEQUENCE}/sequence.bag euroc:=${PP_TEST_SEQUENCE})
 
   add_rostest_gtest(test_rover_frames_node test/ros/rover_frames.test test/ros/test_rover_frames.cpp)
   target_link_libraries(test_rover_frames_node ${PROJECT_NAME}_ros)

@@ -42,8 +42,13 @@ test: build
 	  || { tail -n 60 $(WS)/run_tests.log; }
 	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log
 
+DEMO_DATA := $(ROOT)/data/demo_depot/index.yaml
+$(DEMO_DATA):
+	bash $(ROOT)/scripts/make_demo_data.sh $(WS)/devel/lib/$(PKG) $(ROOT)/data
+
 # roslaunch exits 0 whatever its nodes did: demo_report's last line says whether the demo worked.
 demo: build
+	@$(MAKE) --no-print-directory $(DEMO_DATA)
 	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
 	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
 

@@ -1,9 +1,21 @@
 # What `make demo` waits for and prints.
-reference_frame: base_link
-frames:
-  - fetch_camera_link
-  - fetch_camera_left_optical_frame
-  - fetch_camera_right_optical_frame
-  - mast_camera_optical_frame
-  - arm_base
-timeout_s: 10.0
+groups:
+  - title: Rover frames
+    reference_frame: base_link
+    frames:
+      - fetch_camera_link
+      - fetch_camera_left_optical_frame
+      - fetch_camera_right_optical_frame
+      - mast_camera_optical_frame
+      - arm_base
+  - title: Synthetic depot (ground truth from the world)
+    reference_frame: map
+    frames:
+      - tube_0
+      - m2020_camera_0
+      - m2020_camera_6
+      - m2020_camera_12
+      - fetch_camera_ground_truth
+camera_info_topics:
+  - fetch_camera/left/camera_info
+timeout_s: 15.0

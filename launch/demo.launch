@@ -2,7 +2,11 @@
   <!-- The pipeline on the embedded data; demo_report prints what was computed and ends the launch.
        headless:=true (make demo) runs without rviz. -->
   <arg name="headless" default="false"/>
+  <arg name="dataset" default="$(find planetary_perception)/data/demo_depot"/>
   <include file="$(find planetary_perception)/launch/pipeline.launch"/>
+  <include file="$(find planetary_perception)/launch/depot_publisher.launch">
+    <arg name="dataset" value="$(arg dataset)"/>
+  </include>
   <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="true">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>
   </node>

@@ -1,8 +1,11 @@
-// demo_report: waits for what the suite publishes and prints it for `make demo`, then exits
-// (0 when everything it was told to expect arrived, 1 otherwise). Each node adds its results here.
+// demo_report: waits for what the suite publishes and prints it for `make demo`, then exits.
+// Its last line is "demo: OK" when everything it was told to expect arrived, else "demo: FAILED".
+// Each node adds its results here.
 #include <cstdio>
 
 #include <ros/ros.h>
+#include <ros/topic.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "planetary_perception/common/demo_report_config.h"
@@ -12,42 +15,58 @@
 
 namespace pp = planetary_perception;
 
+namespace {
+
+// Rounding noise would print as "-0.0".
+Eigen::Vector3d tidy(const Eigen::Vector3d& v) {
+  return v.unaryExpr([](double x) { return std::abs(x) < 1e-9 ? 0.0 : x; });
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   ros::init(argc, argv, "demo_report");
-  int status = 1;
-  const int started = pp::glue::runNode([&status] {
-    ros::NodeHandle pnh("~");
+  int missing = 0;
+  const int started = pp::glue::runNode([&missing] {
+    ros::NodeHandle nh, pnh("~");
     const auto cfg = pp::glue::loadConfig<pp::DemoReportConfig>(pnh);
     tf2_ros::Buffer buffer;
     tf2_ros::TransformListener listener(buffer);
 
     std::printf("\n== planetary_perception demo ==\n");
-    std::printf("Rover frames (tf, relative to %s): x y z [m], roll pitch yaw [deg]\n", cfg.reference_frame.c_str());
-    int missing = 0;
-    for (const std::string& frame : cfg.frames) {
-      auto T =
-          pp::glue::lookupTransform(buffer, cfg.reference_frame, frame, ros::Time(0), ros::Duration(cfg.timeout_s));
-      if (!T) {
-        std::printf("  %-36s MISSING: %s\n", frame.c_str(), T.error().c_str());
+    for (const auto& group : cfg.groups) {
+      std::printf("\n%s (tf, relative to %s): x y z [m], roll pitch yaw [deg]\n", group.title.c_str(),
+                  group.reference_frame.c_str());
+      for (const std::string& frame : group.frames) {
+        auto T =
+            pp::glue::lookupTransform(buffer, group.reference_frame, frame, ros::Time(0), ros::Duration(cfg.timeout_s));
+        if (!T) {
+          std::printf("  %-36s MISSING: %s\n", frame.c_str(), T.error().c_str());
+          ++missing;
+          continue;
+        }
+        const Eigen::Vector3d t = tidy(T->translation());
+        const Eigen::Vector3d rpy = tidy(pp::rpyFromRotation(T->linear()) * 180.0 / M_PI);
+        std::printf("  %-36s %7.3f %7.3f %7.3f   %7.1f %7.1f %7.1f\n", frame.c_str(), t.x(), t.y(), t.z(), rpy.x(),
+                    rpy.y(), rpy.z());
+      }
+    }
+    for (const std::string& topic : cfg.camera_info_topics) {
+      const auto info = ros::topic::waitForMessage<sensor_msgs::CameraInfo>(topic, nh, ros::Duration(cfg.timeout_s));
+      if (!info) {
+        std::printf("\n%s: MISSING (nothing within %.0f s)\n", nh.resolveName(topic).c_str(), cfg.timeout_s);
         ++missing;
         continue;
       }
-      // Rounding noise would print as "-0.0".
-      const auto tidy = [](Eigen::Vector3d v) {
-        return v.unaryExpr([](double x) { return std::abs(x) < 1e-9 ? 0.0 : x; });
-      };
-      const Eigen::Vector3d t = tidy(T->translation());
-      const Eigen::Vector3d rpy = tidy(pp::rpyFromRotation(T->linear()) * 180.0 / M_PI);
-      std::printf("  %-36s %7.3f %7.3f %7.3f   %7.1f %7.1f %7.1f\n", frame.c_str(), t.x(), t.y(), t.z(), rpy.x(),
-                  rpy.y(), rpy.z());
+      std::printf("\n%s: %ux%u, fx %.1f px, frame %s\n", nh.resolveName(topic).c_str(), info->width, info->height,
+                  info->K[0], info->header.frame_id.c_str());
     }
-    std::printf("%zu of %zu frames present\n\n", cfg.frames.size() - missing, cfg.frames.size());
+    std::printf("\n");
     if (missing == 0)
       std::printf("demo: OK\n");
     else
-      std::printf("demo: FAILED (%d frames missing)\n", missing);
+      std::printf("demo: FAILED (%d items missing)\n", missing);
     std::fflush(stdout);
-    status = missing == 0 ? 0 : 1;
   });
-  return started != 0 ? started : status;
+  return started != 0 ? started : (missing == 0 ? 0 : 1);
 }

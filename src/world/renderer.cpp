@@ -16,6 +16,7 @@ constexpr float kEmpty = -std::numeric_limits<float>::infinity();
 
 const Eigen::Vector3f kSandAlbedo(0.55f, 0.39f, 0.27f);
 const Eigen::Vector3f kDustAlbedo(0.62f, 0.47f, 0.36f);
+const Eigen::Vector3f kRockGroundAlbedo(0.36f, 0.30f, 0.26f);
 const Eigen::Vector3f kSkyHorizon(0.62f, 0.50f, 0.40f);
 const Eigen::Vector3f kSkyZenith(0.30f, 0.26f, 0.25f);
 
@@ -121,6 +122,30 @@ Raster orthoRaster(const Scene& scene, const Eigen::Matrix3d& axes_rows, const E
   return r;
 }
 
+// Rock texture at q (object frame, metres): fractal albedo with light and dark mineral grains a
+// few millimetres across, and a bumped normal (n, map frame, updated). Octaves finer than the
+// pixel footprint fade out.
+Eigen::Vector3f rockSurface(const Eigen::Vector3d& q_object, const Eigen::Matrix3d& R_map_object, double footprint,
+                            std::uint64_t s, const Eigen::Vector3f& base, Eigen::Vector3d& n) {
+  // Noise on a rotated lattice, so that no pattern lines up with the axes of the object.
+  static const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d q = R * q_object;
+  Eigen::Vector3d grad;
+  Fbm{0.04, 5, 0.5, 2.0, s + 1}(q, 2 * footprint, &grad);
+  const Eigen::Vector3d g_map = R_map_object * (R.transpose() * grad);
+  n = (n - 0.008 * (g_map - g_map.dot(n) * n)).normalized();
+  double tone = 0.62 + 0.55 * Fbm{0.08, 7, 0.6, 2.0, s + 2}(q, footprint);
+  if (footprint < 0.004) {
+    const Eigen::Vector3d w = q / 0.003;
+    const double grain =
+        valueNoise3(w + 0.8 * Eigen::Vector3d(valueNoise3(w * 0.5, s + 4), valueNoise3(w * 0.5, s + 5), 0.0), s + 3);
+    const double fade = std::clamp(0.004 / footprint - 1.0, 0.0, 1.0);
+    if (grain > 0.55) tone += fade * 0.45 * (grain - 0.55) / 0.45;
+    if (grain < -0.6) tone -= fade * 0.35 * (-0.6 - grain) / 0.4;
+  }
+  return base * static_cast<float>(std::clamp(tone, 0.15, 1.8));
+}
+
 inline double gaussianAt(std::uint64_t seed, std::uint64_t index) {
   const double u1 = std::max(hash01(static_cast<std::int64_t>(index), 1, 2, seed), 1e-12);
   const double u2 = hash01(static_cast<std::int64_t>(index), 3, 4, seed);
@@ -216,8 +241,8 @@ const Renderer::ShadowMap& Renderer::shadowMap(const DirectionalLight& light) co
     const Eigen::Vector3d corner = scene_.bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
     box.extend((map->axes * corner).head<2>());
   }
-  // About 1.5 mm per texel on a depot, at most 4096 x 4096.
-  map->texel = std::max({box.sizes().maxCoeff() / 4096.0, 0.0015});
+  // At most 4096 x 4096 texels (1.8 mm on a depot), and no finer than 0.5 mm (close-ups).
+  map->texel = std::max({box.sizes().maxCoeff() / 4096.0, 0.0005});
   map->origin = box.min();
   const int cols = static_cast<int>(std::ceil(box.sizes().x() / map->texel)) + 1;
   const int rows = static_cast<int>(std::ceil(box.sizes().y() / map->texel)) + 1;
@@ -302,6 +327,7 @@ RenderedImage Renderer::render(const PinholeCamera& cam, const Pose& T_map_cam, 
   const Fbm sand_bump{0.006, 2, 0.5, 2.0, mix64(seed + 13)};
   const double plane_z = 0.5 * (scene_.bounds.min().z() + scene_.bounds.max().z());
   const double dust = scene_.config.dust;
+  const bool rock_ground = scene_.config.ground == "rock";
   const Eigen::Matrix3d R_mc = T_map_cam.linear();
   const Eigen::Vector3d eye = T_map_cam.translation();
 
@@ -340,7 +366,11 @@ RenderedImage Renderer::render(const PinholeCamera& cam, const Pose& T_map_cam, 
       Eigen::Vector3d n;
       Eigen::Vector3f albedo;
       double specular = 0.0;
-      if (obj == 0) {
+      if (obj == 0 && rock_ground) {
+        out.labels.at<std::uint8_t>(y, x) = labels::kRock;
+        n = g.contains(p.x(), p.y()) ? g.normal(p.x(), p.y()) : Eigen::Vector3d::UnitZ();
+        albedo = rockSurface(p, Eigen::Matrix3d::Identity(), footprint, mix64(seed + 14), kRockGroundAlbedo, n);
+      } else if (obj == 0) {
         out.labels.at<std::uint8_t>(y, x) = labels::kSand;
         n = g.contains(p.x(), p.y()) ? g.normal(p.x(), p.y()) : Eigen::Vector3d::UnitZ();
         Eigen::Vector2d grad;
@@ -364,21 +394,8 @@ RenderedImage Renderer::render(const PinholeCamera& cam, const Pose& T_map_cam, 
              bw * o.mesh.normals[tri[2]].cast<double>())
                 .normalized();
         if (o.material == Material::kRock) {
-          const Eigen::Vector3d q = T_object_map[obj - 1] * p;
-          const std::uint64_t s = o.texture_seed;
-          Eigen::Vector3d grad;
-          Fbm{0.04, 5, 0.55, 2.0, s + 1}(q, footprint, &grad);
-          const Eigen::Vector3d g_map = o.T_map_object.linear() * grad;
-          n = (n - 0.02 * (g_map - g_map.dot(n) * n)).normalized();
-          double tone = 0.62 + 0.55 * Fbm{0.08, 7, 0.6, 2.0, s + 2}(q, footprint);
-          // Mineral grains: light and dark flecks a few millimetres across.
-          if (footprint < 0.004) {
-            const double grain = valueNoise3(q / 0.003, s + 3);
-            const double fade = std::clamp(0.004 / footprint - 1.0, 0.0, 1.0);
-            if (grain > 0.55) tone += fade * 0.45 * (grain - 0.55) / 0.45;
-            if (grain < -0.6) tone -= fade * 0.35 * (-0.6 - grain) / 0.4;
-          }
-          albedo = o.albedo * static_cast<float>(std::clamp(tone, 0.15, 1.8));
+          albedo =
+              rockSurface(T_object_map[obj - 1] * p, o.T_map_object.linear(), footprint, o.texture_seed, o.albedo, n);
         } else {
           albedo = o.albedo;
           specular = 0.6;

@@ -127,15 +127,22 @@ double Heightfield::height(double x, double y) const {
 }
 
 Eigen::Vector3d Heightfield::normal(double x, double y) const {
+  // Bilinear blend of the vertex normals (central differences): smooth across cell edges, where
+  // the slopes of the flat triangles would show the grid.
   const double fx = std::clamp((x - x0_m) / resolution_m, 0.0, nx - 1.0);
   const double fy = std::clamp((y - y0_m) / resolution_m, 0.0, ny - 1.0);
   const int ix = std::min(static_cast<int>(fx), nx - 2), iy = std::min(static_cast<int>(fy), ny - 2);
   const double tx = fx - ix, ty = fy - iy;
-  const double dzdx =
-      ((1 - ty) * (at(ix + 1, iy) - at(ix, iy)) + ty * (at(ix + 1, iy + 1) - at(ix, iy + 1))) / resolution_m;
-  const double dzdy =
-      ((1 - tx) * (at(ix, iy + 1) - at(ix, iy)) + tx * (at(ix + 1, iy + 1) - at(ix + 1, iy))) / resolution_m;
-  return Eigen::Vector3d(-dzdx, -dzdy, 1.0).normalized();
+  auto vertex_normal = [this](int i, int j) -> Eigen::Vector3d {
+    const int i0 = std::max(i - 1, 0), i1 = std::min(i + 1, nx - 1), j0 = std::max(j - 1, 0),
+              j1 = std::min(j + 1, ny - 1);
+    const double dzdx = (at(i1, j) - at(i0, j)) / ((i1 - i0) * resolution_m);
+    const double dzdy = (at(i, j1) - at(i, j0)) / ((j1 - j0) * resolution_m);
+    return Eigen::Vector3d(-dzdx, -dzdy, 1.0);
+  };
+  const Eigen::Vector3d n = (1 - tx) * (1 - ty) * vertex_normal(ix, iy) + tx * (1 - ty) * vertex_normal(ix + 1, iy) +
+                            (1 - tx) * ty * vertex_normal(ix, iy + 1) + tx * ty * vertex_normal(ix + 1, iy + 1);
+  return n.normalized();
 }
 
 // ---- SceneConfig -------------------------------------------------------------------------------
@@ -180,6 +187,7 @@ SceneConfig SceneConfig::fromConfig(ConfigReader& r) {
   r.read("size_x_m", c.size_x_m, inRange(0.1, 10000.0));
   r.read("size_y_m", c.size_y_m, inRange(0.1, 10000.0));
   r.read("resolution_m", c.resolution_m, inRange(0.001, 10.0));
+  r.read("ground", c.ground, oneOf({"sand", "rock"}));
   r.read("dune_amplitude_m", c.dune_amplitude_m, nonNegative<double>());
   r.read("dune_wavelength_m", c.dune_wavelength_m, positive<double>());
   r.read("ripple_amplitude_m", c.ripple_amplitude_m, nonNegative<double>());
@@ -237,6 +245,7 @@ std::string SceneConfig::toYaml() const {
   kv("size_x_m", size_x_m);
   kv("size_y_m", size_y_m);
   kv("resolution_m", resolution_m);
+  kv("ground", ground);
   kv("dune_amplitude_m", dune_amplitude_m);
   kv("dune_wavelength_m", dune_wavelength_m);
   kv("ripple_amplitude_m", ripple_amplitude_m);
@@ -387,7 +396,8 @@ Scene generateScene(const SceneConfig& cfg) {
   // Sand relief: dunes, asymmetric ripples whose phase wanders, fine roughness.
   const Fbm dunes{cfg.dune_wavelength_m, 3, 0.45, 2.0, rng.next()};
   const Fbm wander{cfg.ripple_wavelength_m * 6, 2, 0.5, 2.0, rng.next()};
-  const Fbm rough{0.04, 3, 0.5, 2.0, rng.next()};
+  // Roughness finer than the grid would alias into cell-sized bumps.
+  const Fbm rough{std::max(0.04, 4 * cfg.resolution_m), 3, 0.5, 2.0, rng.next()};
   const Eigen::Vector2d ripple_dir(std::sin(cfg.ripple_direction_deg * kDeg),
                                    std::cos(cfg.ripple_direction_deg * kDeg));
   std::vector<Bump> craters, mounds;

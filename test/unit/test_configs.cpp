@@ -11,6 +11,7 @@
 
 #include "planetary_perception/common/demo_report_config.h"
 #include "planetary_perception/common/static_frames.h"
+#include "planetary_perception/world/depot_publisher_config.h"
 
 using namespace planetary_perception;
 namespace fs = std::filesystem;
@@ -22,12 +23,21 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
   static const std::map<std::string, std::function<void(ConfigReader&)>> m{
       {"rover_frames", [](ConfigReader& r) { StaticFrames::fromConfig(r); }},
       {"demo_report", [](ConfigReader& r) { DemoReportConfig::fromConfig(r); }},
+      {"depot_publisher", [](ConfigReader& r) { world::DepotPublisherConfig::fromConfig(r); }},
   };
   return m;
 }
 
+// Parameters that launch files set rather than the shipped YAML.
+const std::map<std::string, std::string> kLaunchParameters{{"depot_publisher", "dataset: /launch/sets/this"}};
+
 void loadFile(const fs::path& file, const std::string& loader) {
   ConfigReader r = ConfigReader::fromFile(file.string());
+  if (kLaunchParameters.count(loader) && file.parent_path().filename() == "config") {
+    YAML::Node node = YAML::LoadFile(file.string());
+    for (const auto& kv : YAML::Load(kLaunchParameters.at(loader))) node[kv.first] = kv.second;
+    r = ConfigReader(node);
+  }
   loaders().at(loader)(r);
   r.finish();
 }

@@ -9,17 +9,30 @@
 namespace planetary_perception {
 
 struct DemoReportConfig {
-  std::string reference_frame = "base_link";  ///< frame the rover frames are printed in
-  std::vector<std::string> frames;            ///< frames that must appear in tf
-  double timeout_s = 10.0;                    ///< wait for each frame at most this long [s]
+  /// Frames that must appear in tf, printed relative to reference_frame.
+  struct FrameGroup {
+    std::string title;
+    std::string reference_frame;
+    std::vector<std::string> frames;
+  };
+  std::vector<FrameGroup> groups;
+  std::vector<std::string> camera_info_topics;  ///< cameras whose calibration is printed
+  double timeout_s = 10.0;                      ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
     DemoReportConfig c;
-    r.read("reference_frame", c.reference_frame, frameId());
-    r.require("frames", c.frames);
-    if (c.frames.empty()) r.fail("frames", "must name at least one frame");
-    for (std::size_t i = 0; i < c.frames.size(); ++i)
-      if (auto problem = frameId()(c.frames[i])) r.fail("frames[" + std::to_string(i) + "]", *problem);
+    for (ConfigReader& g : r.list("groups", true)) {
+      FrameGroup group;
+      g.require("title", group.title, nonEmpty());
+      g.require("reference_frame", group.reference_frame, frameId());
+      g.require("frames", group.frames);
+      if (group.frames.empty()) g.fail("frames", "must name at least one frame");
+      for (std::size_t i = 0; i < group.frames.size(); ++i)
+        if (auto problem = frameId()(group.frames[i])) g.fail("frames[" + std::to_string(i) + "]", *problem);
+      c.groups.push_back(group);
+    }
+    if (c.groups.empty()) r.fail("groups", "must list at least one group");
+    r.read("camera_info_topics", c.camera_info_topics);
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;
   }

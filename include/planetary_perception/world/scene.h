@@ -20,9 +20,10 @@ namespace planetary_perception::world {
 /// tube-localization paper) and site() (a 40 m x 50 m construction site for SLAM).
 struct SceneConfig {
   std::uint64_t seed = 1;
-  double size_x_m = 4.0;       ///< extent along east
-  double size_y_m = 6.0;       ///< extent along north
-  double resolution_m = 0.01;  ///< heightfield cell
+  double size_x_m = 4.0;        ///< extent along east
+  double size_y_m = 6.0;        ///< extent along north
+  double resolution_m = 0.01;   ///< heightfield cell
+  std::string ground = "sand";  ///< "sand", or "rock" for a bedrock surface (close-ups)
 
   // Sand relief.
   double dune_amplitude_m = 0.03;

@@ -1,3 +1,3 @@
 # expect: 'timeout_s': must be positive
-frames: [base_link]
+groups: [{title: x, reference_frame: base_link, frames: [arm_base]}]
 timeout_s: -3

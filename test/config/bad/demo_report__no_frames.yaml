@@ -1,2 +1,0 @@
-# expect: 'frames': missing (required)
-reference_frame: base_link

@@ -1,0 +1,2 @@
+# expect: 'groups': missing (required)
+timeout_s: 3

@@ -1,0 +1,2 @@
+# expect: 'dataset': missing (required)
+fetch_capture: sparse_d100_a080_h160_east_grasshopper
