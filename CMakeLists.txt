@@ -137,6 +137,10 @@ foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
+# Benchmarks (make bench).
+add_executable(world_bench bench/world_bench.cpp)
+target_link_libraries(world_bench ${PROJECT_NAME}_world)
+
 # Tools that also write ROS files (bags).
 set(PP_ROS_TOOLS world_sequence)
 foreach(tool ${PP_ROS_TOOLS})
@@ -145,7 +149,7 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-install(TARGETS ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS}
+install(TARGETS ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} world_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

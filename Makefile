@@ -52,8 +52,10 @@ demo: build
 	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
 	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
 
+# BENCH_GRID=quick renders 80 capture-grid pairs instead of all 1,040.
+BENCH_GRID ?= full
 bench: build
-	@echo "No benchmarks yet: each node issue adds its own to 'make bench'."
+	$(WS)/devel/lib/$(PKG)/world_bench --grid $(BENCH_GRID)
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

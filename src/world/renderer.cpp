@@ -146,10 +146,14 @@ Eigen::Vector3f rockSurface(const Eigen::Vector3d& q_object, const Eigen::Matrix
   return base * static_cast<float>(std::clamp(tone, 0.15, 1.8));
 }
 
+// Approximately standard normal noise from one hash: the sum of four 16-bit uniforms (Irwin-Hall),
+// rescaled. Sensor noise needs no exact tails, and one hash per sample is 3 to 4 times cheaper
+// than Box-Muller on two.
 inline double gaussianAt(std::uint64_t seed, std::uint64_t index) {
-  const double u1 = std::max(hash01(static_cast<std::int64_t>(index), 1, 2, seed), 1e-12);
-  const double u2 = hash01(static_cast<std::int64_t>(index), 3, 4, seed);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  const std::uint64_t h = mix64(index * 0x9E3779B97F4A7C15ULL ^ seed);
+  const double sum = static_cast<double>((h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48));
+  // Mean 4 * 32767.5, variance 4 * (65536^2 - 1) / 12.
+  return (sum - 131070.0) / 37837.2;
 }
 
 }  // namespace
