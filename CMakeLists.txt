@@ -149,7 +149,9 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-install(TARGETS ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} world_bench
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} world_bench)
+list(SORT PP_EXECUTABLES)
+install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -179,6 +181,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_world
     test/unit/world/test_capture_grid.cpp
+    test/unit/world/test_products.cpp
     test/unit/world/test_renderer.cpp
     test/unit/world/test_scene.cpp
   )

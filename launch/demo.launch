@@ -7,7 +7,8 @@
   <include file="$(find planetary_perception)/launch/depot_publisher.launch">
     <arg name="dataset" value="$(arg dataset)"/>
   </include>
-  <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="true">
+  <!-- headless: the report ends the launch; with rviz, the launch runs on until Ctrl-C. -->
+  <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="$(arg headless)">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>
   </node>
   <node unless="$(arg headless)" pkg="rviz" type="rviz" name="rviz"

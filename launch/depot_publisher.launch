@@ -9,4 +9,6 @@
     <param name="dataset" value="$(arg dataset)"/>
     <param if="$(eval fetch_capture != '')" name="fetch_capture" value="$(arg fetch_capture)"/>
   </node>
+  <arg name="rviz" default="false"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz_depot_publisher" args="-d $(find planetary_perception)/rviz/depot_publisher.rviz"/>
 </launch>

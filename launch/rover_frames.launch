@@ -4,4 +4,6 @@
   <node pkg="planetary_perception" type="rover_frames" name="rover_frames" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
   </node>
+  <arg name="rviz" default="false"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz_rover_frames" args="-d $(find planetary_perception)/rviz/rover_frames.rviz"/>
 </launch>
