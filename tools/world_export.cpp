@@ -29,9 +29,7 @@ int main(int argc, char** argv) {
   pp::world::SceneConfig cfg;
   if (!scene_file.empty()) {
     try {
-      pp::ConfigReader r = pp::ConfigReader::fromFile(scene_file);
-      cfg = pp::world::SceneConfig::fromConfig(r);
-      r.finish();
+      cfg = pp::world::SceneConfig::fromFile(scene_file);
     } catch (const pp::ConfigError& e) {
       std::fprintf(stderr, "world_export: %s\n", e.what());
       return 2;

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   cli.option("radius-y", cfg.loop_radius_y_m, "loop semi-axis along north [m]");
   cli.option("pan-every", cfg.pan_every_m, "pan the mast every this many metres (0: never)");
   cli.option("pan-amplitude", cfg.pan_amplitude_deg, "mast pan amplitude [deg]");
+  cli.option("mast-height", cfg.mast_height_m, "camera height on the mast [m] (hazard cameras: about 0.7)");
   cli.option("tilt", cfg.tilt_deg, "camera tilt, down [deg]");
   cli.option("frames", cfg.max_frames, "stop after this many frames (0: the whole loop)");
   cli.option("jobs", jobs, "parallel renderers");
@@ -129,9 +130,7 @@ int main(int argc, char** argv) {
   pp::world::SceneConfig scene_cfg = pp::world::SceneConfig::site(cfg.seed);
   if (!scene_file.empty()) {
     try {
-      pp::ConfigReader r = pp::ConfigReader::fromFile(scene_file);
-      scene_cfg = pp::world::SceneConfig::fromConfig(r);
-      r.finish();
+      scene_cfg = pp::world::SceneConfig::fromFile(scene_file);
     } catch (const pp::ConfigError& e) {
       std::fprintf(stderr, "world_sequence: %s\n", e.what());
       return 2;

@@ -109,7 +109,7 @@ void ConfigReader::finish() const {
   std::string msg = "unknown config key";
   msg += unknown.size() > 1 ? "s " : " ";
   for (std::size_t i = 0; i < unknown.size(); ++i) msg += (i ? ", '" : "'") + unknown[i] + "'";
-  throw ConfigError(msg + " (misspelt, or not a parameter of this node)");
+  throw ConfigError(msg + " (misspelt, or not a known parameter)");
 }
 
 Check<std::string> oneOf(const std::vector<std::string>& allowed) {

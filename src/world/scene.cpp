@@ -236,6 +236,17 @@ SceneConfig SceneConfig::fromConfig(ConfigReader& r) {
   return c;
 }
 
+SceneConfig SceneConfig::fromFile(const std::string& path) {
+  ConfigReader r = ConfigReader::fromFile(path);  // its errors name the file
+  try {
+    SceneConfig c = fromConfig(r);
+    r.finish();
+    return c;
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
+}
+
 std::string SceneConfig::toYaml() const {
   YAML::Emitter out;
   out.SetDoublePrecision(17);

@@ -75,6 +75,8 @@ struct SceneConfig {
 
   /// Reads and checks every field (throws ConfigError naming the key).
   static SceneConfig fromConfig(ConfigReader& reader);
+  /// The same from a YAML file, unknown keys rejected; errors name the file and the key.
+  static SceneConfig fromFile(const std::string& path);
   /// YAML that fromConfig reads back into the same config.
   std::string toYaml() const;
 };
