@@ -10,6 +10,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "node_runner.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/tf_lookup.h"
 #include "planetary_perception/world/capture_grid.h"
@@ -100,6 +101,23 @@ TEST(DepotPublisher, FetchPairIsTheDatasetsImages) {
   std::size_t shared = 0;
   for (const auto& t : right_stamps) shared += left_stamps.count(t);
   EXPECT_GE(shared + 1, right_stamps.size());  // the last right may come before its left was seen
+}
+
+TEST(DepotPublisherBadInput, MissingDatasetOrCaptureStopsTheNodeNamingIt) {
+  std::string folder;
+  ros::NodeHandle("~").getParam("dataset", folder);
+  ros::param::set("/no_data/dataset", std::string("/nonexistent/depot"));
+  ros::param::set("/no_data/fetch_capture", std::string("x"));
+  auto run = pp::testing::runNodeBinary(DEPOT_PUBLISHER_BIN, "__name:=no_data");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("/nonexistent/depot/index.yaml"), std::string::npos) << run.output;
+
+  ros::param::set("/bad_capture/dataset", folder);
+  ros::param::set("/bad_capture/fetch_capture", std::string("sparse_d999_a000_h160_all_grasshopper"));
+  run = pp::testing::runNodeBinary(DEPOT_PUBLISHER_BIN, "__name:=bad_capture");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("'/bad_capture/fetch_capture'"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("sparse_d999_a000_h160_all_grasshopper"), std::string::npos) << run.output;
 }
 
 int main(int argc, char** argv) {

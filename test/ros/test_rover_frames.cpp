@@ -1,7 +1,5 @@
 // rover_frames against a real master: the static tf it publishes matches numbers computed by hand
 // from config/rover_frames.yaml, and a bad parameter stops it with exit code 1 and the key's name.
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdio>
 
@@ -9,6 +7,7 @@
 #include <ros/ros.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "node_runner.h"
 #include "planetary_perception/ros/tf_lookup.h"
 
 namespace pp = planetary_perception;
@@ -29,22 +28,9 @@ class RoverFrames : public ::testing::Test {
   tf2_ros::TransformListener listener_;
 };
 
-struct NodeRun {
-  int exit_code;
-  std::string output;
-};
-
-// Runs the node binary under another name against the test's master; never waits longer than 30 s.
-NodeRun runNode(const std::string& name) {
-  const std::string cmd = std::string("timeout 30 ") + ROVER_FRAMES_BIN + " __name:=" + name + " 2>&1";
-  NodeRun run{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return run;
-  char buf[1024];
-  while (std::fgets(buf, sizeof buf, p)) run.output += buf;
-  const int status = pclose(p);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+// Runs the node binary under another name against the test's master.
+pp::testing::NodeRun runNode(const std::string& name) {
+  return pp::testing::runNodeBinary(ROVER_FRAMES_BIN, "__name:=" + name);
 }
 
 XmlRpc::XmlRpcValue goodEntry() {
@@ -89,7 +75,7 @@ TEST(RoverFramesBadInput, WrongParameterStopsTheNodeNamingIt) {
   frames[0] = goodEntry();
   frames[0]["child"] = std::string("/cam");
   ros::param::set("/bad_child/frames", frames);
-  const NodeRun run = runNode("bad_child");
+  const auto run = runNode("bad_child");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("'/bad_child/frames[0]/child'"), std::string::npos) << run.output;
 }
@@ -99,13 +85,13 @@ TEST(RoverFramesBadInput, UnknownParameterStopsTheNode) {
   frames[0] = goodEntry();
   ros::param::set("/typo/frames", frames);
   ros::param::set("/typo/publish_rate", 10.0);
-  const NodeRun run = runNode("typo");
+  const auto run = runNode("typo");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("unknown config key '/typo/publish_rate'"), std::string::npos) << run.output;
 }
 
 TEST(RoverFramesBadInput, MissingParametersStopTheNode) {
-  const NodeRun run = runNode("no_params");
+  const auto run = runNode("no_params");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("'/no_params/frames': missing"), std::string::npos) << run.output;
 }
