@@ -153,7 +153,7 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
       Capture& c = ds.captures[i];
       RenderOptions opt;
       opt.colour = specs.at(c.rig).colour;
-      opt.noise_seed = mix64(cfg.seed ^ std::hash<std::string>{}(c.id));
+      opt.noise_seed = mix64(cfg.seed ^ hashString(c.id));
       const auto pair =
           renderers.at(c.density)->renderStereo(stereo.at(c.rig), c.T_map_cam, lightings.at(c.light), opt);
       c.visible_rocks = visibleRocks(renderers.at(c.density)->scene(), pair.left);

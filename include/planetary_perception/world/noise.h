@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -26,6 +27,13 @@ inline double hash01(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64
                                 static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
                                 static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL ^ seed);
   return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/// FNV-1a of a string, mixed: a seed from a name that, unlike std::hash, is the same everywhere.
+inline std::uint64_t hashString(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
+  return mix64(h);
 }
 
 /// A small deterministic random generator (splitmix64 stream) for scene layout.
