@@ -132,7 +132,7 @@ endforeach()
 target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
-set(PP_TOOLS world_capture_grid world_closeups world_export)
+set(PP_TOOLS world_capture_grid world_closeups world_export world_render)
 foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
