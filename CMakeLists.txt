@@ -29,7 +29,7 @@ find_package(catkin REQUIRED COMPONENTS
 
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core features2d imgcodecs imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core dnn features2d imgcodecs imgproc)
 find_package(PCL REQUIRED COMPONENTS common io)
 find_package(GDAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -57,7 +57,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib_msgs
     cv_bridge
@@ -82,7 +82,7 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common world)
+set(PP_MODULES common segmentation world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
@@ -97,6 +97,12 @@ add_library(${PROJECT_NAME}_common
   src/common/tube_error.cpp
 )
 target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
+
+# Segmentation: trained networks (ONNX) run with OpenCV dnn.
+add_library(${PROJECT_NAME}_segmentation
+  src/segmentation/segmenter.cpp
+)
+target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} yaml-cpp)
 
 # The synthetic planetary world: scenes, renderer, rigs, datasets.
 add_library(${PROJECT_NAME}_world
@@ -153,7 +159,7 @@ set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_world
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -244,6 +250,21 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_depot_publisher_node depot_publisher pp_test_depot)
   add_dependencies(tests test_depot_publisher_node)
   add_rostest(test/ros/depot_publisher.test ARGS dataset:=${PP_TEST_DEPOT} DEPENDENCIES test_depot_publisher_node)
+
+  # A segmentation model made by the training script: two Adam steps on the test depot.
+  set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
+  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
+    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube
+      --world ${PP_TEST_DEPOT} --size 192x128 --epochs 2 --max-steps 2 --threads 1
+      --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
+    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
+      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
+    COMMENT "Training a tiny segmentation model (the training script for two steps)")
+  add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx)
+  catkin_add_gtest(test_segmentation test/unit/segmentation/test_segmenter.cpp)
+  target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
+  target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
+  add_dependencies(test_segmentation pp_test_model)
 
   # A 12-frame stereo sequence (EuRoC layout and bag) for the bag-replay rostest.
   set(PP_TEST_SEQUENCE ${CMAKE_BINARY_DIR}/test_data/sequence)

@@ -1,0 +1,51 @@
+// Per-pixel classes from a trained network (scripts/train_segmentation.py), run with OpenCV's dnn
+// module: rock / sand / tube for depots (the tube-localization paper's FCN), sky / terrain for
+// skylines. A model is an ONNX file and a YAML beside it naming its classes and stride.
+//
+// Not thread-safe: one Segmenter per thread (OpenCV's Net keeps state between forwards).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include "planetary_perception/common/result.h"
+
+namespace planetary_perception::segmentation {
+
+class Segmenter {
+ public:
+  /// Loads model.onnx and model.yaml; refuses a missing or unreadable file, a network that does
+  /// not take one greyscale channel, or whose number of outputs differs from its classes, naming
+  /// the file and the mismatch.
+  static Result<Segmenter> load(const std::string& onnx_path);
+
+  struct Output {
+    cv::Mat labels;                      ///< CV_8UC1, index of the most probable class
+    std::vector<cv::Mat> probabilities;  ///< one CV_32FC1 per class, summing to 1 per pixel
+  };
+
+  /// Any size (padded by reflection to the network's stride, cropped back), mono8, bgr8 or
+  /// CV_32FC1 in [0, 1]. Fails on an empty image or another type.
+  Result<Output> run(const cv::Mat& image);
+
+  /// Pixels whose probability of class_index is at least threshold (0/255), without connected
+  /// blobs smaller than min_blob_px.
+  static cv::Mat mask(const Output& output, int class_index, double threshold, int min_blob_px = 0);
+
+  const std::vector<std::string>& classes() const { return classes_; }
+  /// Index of a class by name, -1 if the model has none of that name.
+  int classIndex(const std::string& name) const;
+  cv::Size stride() const { return stride_; }
+
+ private:
+  Segmenter() = default;
+  cv::dnn::Net net_;
+  std::vector<std::string> classes_;
+  cv::Size stride_{1, 1};  ///< width, height multiples the input needs
+  std::string path_;
+};
+
+}  // namespace planetary_perception::segmentation

@@ -1,0 +1,101 @@
+#include "planetary_perception/segmentation/segmenter.h"
+
+#include <filesystem>
+
+#include <yaml-cpp/yaml.h>
+#include <opencv2/imgproc.hpp>
+
+namespace planetary_perception::segmentation {
+
+Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
+  using R = Result<Segmenter>;
+  const std::string meta_path = std::filesystem::path(onnx_path).replace_extension(".yaml").string();
+  if (!std::filesystem::is_regular_file(onnx_path)) return R::failure(onnx_path + ": no such model file");
+  Segmenter s;
+  s.path_ = onnx_path;
+  try {
+    const YAML::Node meta = YAML::LoadFile(meta_path);
+    s.classes_ = meta["classes"].as<std::vector<std::string>>();
+    const auto stride = meta["stride"].as<std::vector<int>>();  // [height, width]
+    if (stride.size() != 2 || stride[0] < 1 || stride[1] < 1)
+      return R::failure(meta_path + ": stride must be [h, w] >= 1");
+    s.stride_ = cv::Size(stride[1], stride[0]);
+  } catch (const YAML::Exception& e) {
+    return R::failure(meta_path + ": cannot read the model's classes and stride (" + e.msg + ")");
+  }
+  if (s.classes_.size() < 2) return R::failure(meta_path + ": a model needs at least two classes");
+  try {
+    s.net_ = cv::dnn::readNetFromONNX(onnx_path);
+  } catch (const cv::Exception& e) {
+    return R::failure(onnx_path + ": OpenCV cannot read this ONNX model: " + e.what());
+  }
+  if (s.net_.empty()) return R::failure(onnx_path + ": OpenCV read an empty network");
+  // A forward on one stride-sized greyscale block checks the input channels and the outputs.
+  try {
+    s.net_.setInput(cv::dnn::blobFromImage(cv::Mat::zeros(s.stride_, CV_32FC1)));
+    const cv::Mat out = s.net_.forward();
+    if (out.dims != 4 || out.size[1] != static_cast<int>(s.classes_.size()))
+      return R::failure(onnx_path + ": the network gives " + std::to_string(out.dims == 4 ? out.size[1] : -1) +
+                        " outputs per pixel but " + meta_path + " names " + std::to_string(s.classes_.size()) +
+                        " classes");
+  } catch (const cv::Exception& e) {
+    return R::failure(onnx_path + ": the network does not run on a 1-channel (greyscale) image: " + e.what());
+  }
+  return R::success(std::move(s));
+}
+
+int Segmenter::classIndex(const std::string& name) const {
+  for (std::size_t i = 0; i < classes_.size(); ++i)
+    if (classes_[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
+  using R = Result<Output>;
+  if (image.empty()) return R::failure("empty image");
+  cv::Mat grey;
+  if (image.type() == CV_8UC1)
+    image.convertTo(grey, CV_32F, 1.0 / 255);
+  else if (image.type() == CV_8UC3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY), grey.convertTo(grey, CV_32F, 1.0 / 255);
+  else if (image.type() == CV_32FC1)
+    grey = image;
+  else
+    return R::failure("unsupported image type (mono8, bgr8 or 32FC1 expected)");
+  // Pad to the stride: the network's output is as large as its input only on multiples of it.
+  const int pad_x = (stride_.width - image.cols % stride_.width) % stride_.width;
+  const int pad_y = (stride_.height - image.rows % stride_.height) % stride_.height;
+  cv::Mat padded;
+  cv::copyMakeBorder(grey, padded, 0, pad_y, 0, pad_x, cv::BORDER_REFLECT_101);
+  cv::Mat out;
+  try {
+    net_.setInput(cv::dnn::blobFromImage(padded));
+    out = net_.forward();
+  } catch (const cv::Exception& e) {
+    return R::failure(path_ + ": inference failed: " + e.what());
+  }
+  Output result;
+  const cv::Rect crop(0, 0, image.cols, image.rows);
+  for (int c = 0; c < out.size[1]; ++c)
+    result.probabilities.push_back(cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop).clone());
+  result.labels = cv::Mat::zeros(image.size(), CV_8UC1);
+  cv::Mat best = result.probabilities[0].clone();
+  for (std::size_t c = 1; c < result.probabilities.size(); ++c) {
+    const cv::Mat better = result.probabilities[c] > best;
+    result.probabilities[c].copyTo(best, better);
+    result.labels.setTo(static_cast<int>(c), better);
+  }
+  return R::success(std::move(result));
+}
+
+cv::Mat Segmenter::mask(const Output& output, int class_index, double threshold, int min_blob_px) {
+  cv::Mat m = output.probabilities.at(static_cast<std::size_t>(class_index)) >= threshold;
+  if (min_blob_px <= 1) return m;
+  cv::Mat ids, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(m, ids, stats, centroids, 8, CV_32S);
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < min_blob_px) m.setTo(0, ids == i);
+  return m;
+}
+
+}  // namespace planetary_perception::segmentation

@@ -1,0 +1,102 @@
+// The segmentation library on a model the training script made for the test (two optimiser
+// steps on the test depot): OpenCV's dnn gives the network's own output, any image size works,
+// masks and blob removal do what they say, bad models are refused naming the file.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "planetary_perception/segmentation/segmenter.h"
+
+using planetary_perception::segmentation::Segmenter;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = std::string(PP_TEST_MODEL_DIR) + "/tiny.onnx";
+const std::string kCheck = std::string(PP_TEST_MODEL_DIR) + "/check";
+
+}  // namespace
+
+TEST(Segmenter, ReproducesTheTrainingScriptsOutput) {
+  auto seg = Segmenter::load(kModel);
+  ASSERT_TRUE(seg.ok()) << seg.error();
+  EXPECT_EQ(seg->classes(), (std::vector<std::string>{"sand", "rock", "tube"}));
+  EXPECT_EQ(seg->stride(), cv::Size(24, 16));
+  const cv::Mat input = cv::imread(kCheck + "/input.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(input.empty());
+  std::ifstream shape_file(kCheck + "/output.txt");
+  int n, c, h, w;
+  shape_file >> n >> c >> h >> w;
+  ASSERT_EQ(c, 3);
+  std::vector<float> expected(static_cast<std::size_t>(c) * h * w);
+  std::ifstream(kCheck + "/output.f32", std::ios::binary)
+      .read(reinterpret_cast<char*>(expected.data()), static_cast<std::streamsize>(expected.size() * sizeof(float)));
+  auto out = seg.value().run(input);
+  ASSERT_TRUE(out.ok()) << out.error();
+  ASSERT_EQ(out->probabilities.size(), 3u);
+  ASSERT_EQ(out->labels.size(), input.size());
+  double worst = 0;
+  for (int k = 0; k < c; ++k)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        worst = std::max(worst, std::abs(static_cast<double>(out->probabilities[k].at<float>(y, x)) -
+                                         expected[(static_cast<std::size_t>(k) * h + y) * w + x]));
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST(Segmenter, AnySizeAndColourGivesNormalisedProbabilities) {
+  auto seg = Segmenter::load(kModel);
+  ASSERT_TRUE(seg.ok()) << seg.error();
+  cv::Mat colour(131, 203, CV_8UC3);
+  cv::randu(colour, 0, 255);
+  auto out = seg.value().run(colour);
+  ASSERT_TRUE(out.ok()) << out.error();
+  EXPECT_EQ(out->labels.size(), colour.size());
+  cv::Mat sum = out->probabilities[0] + out->probabilities[1] + out->probabilities[2];
+  double lo, hi;
+  cv::minMaxLoc(sum, &lo, &hi);
+  EXPECT_NEAR(lo, 1.0, 1e-4);
+  EXPECT_NEAR(hi, 1.0, 1e-4);
+  double max_label;
+  cv::minMaxLoc(out->labels, nullptr, &max_label);
+  EXPECT_LE(max_label, 2.0);
+  EXPECT_FALSE(seg.value().run(cv::Mat()).ok());
+  EXPECT_FALSE(seg.value().run(cv::Mat(10, 10, CV_16UC1)).ok());
+}
+
+TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {
+  Segmenter::Output out;
+  cv::Mat rock = cv::Mat::zeros(40, 40, CV_32F);
+  rock(cv::Rect(2, 2, 10, 10)).setTo(0.9);   // 100 px blob
+  rock(cv::Rect(30, 30, 2, 2)).setTo(0.95);  // 4 px blob
+  rock(cv::Rect(20, 2, 5, 5)).setTo(0.4);    // under the threshold
+  out.probabilities = {1 - rock, rock};
+  EXPECT_EQ(cv::countNonZero(Segmenter::mask(out, 1, 0.5)), 104);
+  EXPECT_EQ(cv::countNonZero(Segmenter::mask(out, 1, 0.5, 10)), 100);
+  EXPECT_EQ(cv::countNonZero(Segmenter::mask(out, 1, 0.3, 10)), 125);
+}
+
+TEST(Segmenter, RefusesBadModelsNamingTheFile) {
+  EXPECT_NE(Segmenter::load("/nonexistent/model.onnx").error().find("/nonexistent/model.onnx"), std::string::npos);
+  const std::string dir = ::testing::TempDir() + "/pp_bad_models";
+  fs::create_directories(dir);
+  // A model whose YAML names two classes for a three-class network.
+  fs::copy_file(kModel, dir + "/two.onnx", fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/two.yaml") << "classes: [terrain, sky]\nstride: [16, 24]\n";
+  const auto two = Segmenter::load(dir + "/two.onnx");
+  ASSERT_FALSE(two.ok());
+  EXPECT_NE(two.error().find("3 outputs per pixel"), std::string::npos) << two.error();
+  EXPECT_NE(two.error().find("2 classes"), std::string::npos) << two.error();
+  // Not ONNX at all.
+  std::ofstream(dir + "/junk.onnx") << "not a network";
+  std::ofstream(dir + "/junk.yaml") << "classes: [a, b]\nstride: [8, 8]\n";
+  const auto junk = Segmenter::load(dir + "/junk.onnx");
+  ASSERT_FALSE(junk.ok());
+  EXPECT_NE(junk.error().find("junk.onnx"), std::string::npos);
+  // No YAML beside the ONNX.
+  fs::copy_file(kModel, dir + "/bare.onnx", fs::copy_options::overwrite_existing);
+  EXPECT_NE(Segmenter::load(dir + "/bare.onnx").error().find("bare.yaml"), std::string::npos);
+  fs::remove_all(dir);
+}
