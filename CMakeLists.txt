@@ -130,12 +130,13 @@ target_link_libraries(${PROJECT_NAME}_ros PUBLIC
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # ---- nodes ---------------------------------------------------------------------------------------
-set(PP_NODES demo_report depot_publisher rover_frames)
+set(PP_NODES demo_report depot_publisher rover_frames segmentation)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
 target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
+target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
 set(PP_TOOLS world_capture_grid world_closeups world_export world_render)
@@ -265,6 +266,13 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
   target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
   add_dependencies(test_segmentation pp_test_model)
+
+  add_executable(test_segmentation_node EXCLUDE_FROM_ALL test/ros/test_segmentation_node.cpp)
+  target_link_libraries(test_segmentation_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation)
+  add_dependencies(test_segmentation_node segmentation pp_test_model)
+  add_dependencies(tests test_segmentation_node)
+  # (Launch arguments become part of a target's name: keep them short.)
+  add_rostest(test/ros/segmentation.test DEPENDENCIES test_segmentation_node ARGS test_data:=${CMAKE_BINARY_DIR}/test_data)
 
   # A 12-frame stereo sequence (EuRoC layout and bag) for the bag-replay rostest.
   set(PP_TEST_SEQUENCE ${CMAKE_BINARY_DIR}/test_data/sequence)

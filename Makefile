@@ -40,7 +40,8 @@ test: build
 	rm -rf $(RESULTS)
 	cd $(WS) && $(SETUP) && catkin build $(PKG) --no-deps --no-status --make-args run_tests -j1 >$(WS)/run_tests.log 2>&1 \
 	  || { tail -n 60 $(WS)/run_tests.log; }
-	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log
+	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log \
+	  --expected $$($(MAKE) -s -C $(WS)/build/$(PKG) help | grep -cE '_run_tests_$(PKG)_(gtest|rostest)_')
 
 DEMO_DATA := $(ROOT)/data/demo_depot/index.yaml
 $(DEMO_DATA):

@@ -28,6 +28,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("results", help="test_results folder of the package")
     parser.add_argument("--log", help="run_tests log to show on failure")
+    parser.add_argument("--expected", type=int, default=0,
+                        help="number of registered gtest and rostest targets: fewer result files is a failure")
     args = parser.parse_args()
 
     passed = failed = skipped = 0
@@ -55,6 +57,11 @@ def main():
                 else:
                     passed += 1
 
+    runs = [f for f in files if os.path.basename(f).startswith(("gtest-", "rostest-"))]
+    if len(runs) < args.expected:
+        failed += 1
+        failures.append(f"{args.expected} test targets are registered but only {len(runs)} wrote results "
+                        "(a test that did not build or crashed before writing them)")
     for f in failures:
         print("FAILED:", f)
     if failed and args.log and os.path.exists(args.log):

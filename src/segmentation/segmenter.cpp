@@ -99,3 +99,22 @@ cv::Mat Segmenter::mask(const Output& output, int class_index, double threshold,
 }
 
 }  // namespace planetary_perception::segmentation
+
+namespace planetary_perception::segmentation {
+
+cv::Mat Segmenter::overlay(const cv::Mat& image, const cv::Mat& labels, double alpha) {
+  // Class 0 (sand, terrain) green, 1 (rock, sky) blue, 2 (tube) red, then yellow and magenta.
+  static const cv::Vec3b colours[] = {{60, 200, 60}, {220, 90, 30}, {40, 40, 230}, {40, 200, 230}, {200, 60, 200}};
+  cv::Mat base, paint(labels.size(), CV_8UC3);
+  if (image.channels() == 1)
+    cv::cvtColor(image, base, cv::COLOR_GRAY2BGR);
+  else
+    base = image;
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x) paint.at<cv::Vec3b>(y, x) = colours[labels.at<std::uint8_t>(y, x) % 5];
+  cv::Mat blended;
+  cv::addWeighted(base, 1.0 - alpha, paint, alpha, 0.0, blended);
+  return blended;
+}
+
+}  // namespace planetary_perception::segmentation

@@ -11,6 +11,7 @@
 
 #include "planetary_perception/common/demo_report_config.h"
 #include "planetary_perception/common/static_frames.h"
+#include "planetary_perception/segmentation/segmentation_config.h"
 #include "planetary_perception/world/depot_publisher_config.h"
 
 using namespace planetary_perception;
@@ -24,12 +25,14 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"rover_frames", [](ConfigReader& r) { StaticFrames::fromConfig(r); }},
       {"demo_report", [](ConfigReader& r) { DemoReportConfig::fromConfig(r); }},
       {"depot_publisher", [](ConfigReader& r) { world::DepotPublisherConfig::fromConfig(r); }},
+      {"segmentation", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
   };
   return m;
 }
 
 // Parameters that launch files set rather than the shipped YAML.
-const std::map<std::string, std::string> kLaunchParameters{{"depot_publisher", "dataset: /launch/sets/this"}};
+const std::map<std::string, std::string> kLaunchParameters{{"depot_publisher", "dataset: /launch/sets/this"},
+                                                           {"segmentation", "model: /launch/sets/this.onnx"}};
 
 void loadFile(const fs::path& file, const std::string& loader) {
   ConfigReader r = ConfigReader::fromFile(file.string());

@@ -35,6 +35,9 @@ class Segmenter {
   /// blobs smaller than min_blob_px.
   static cv::Mat mask(const Output& output, int class_index, double threshold, int min_blob_px = 0);
 
+  /// The image (mono8 or bgr8) blended with one colour per class (bgr8), for display.
+  static cv::Mat overlay(const cv::Mat& image, const cv::Mat& labels, double alpha);
+
   const std::vector<std::string>& classes() const { return classes_; }
   /// Index of a class by name, -1 if the model has none of that name.
   int classIndex(const std::string& name) const;

@@ -1,0 +1,38 @@
+// Parameters of the segmentation node (config/segmentation.yaml).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planetary_perception/common/config.h"
+
+namespace planetary_perception::segmentation {
+
+struct SegmentationConfig {
+  struct MaskSpec {
+    std::string class_name;
+    double threshold = 0.5;  ///< minimum class probability
+    int min_blob_px = 0;     ///< connected blobs smaller than this are dropped
+  };
+  std::string model;            ///< ONNX file (with its YAML beside it)
+  std::vector<MaskSpec> masks;  ///< one mono8 0/255 mask topic per entry: mask_<class>
+  bool publish_overlay = true;  ///< colour overlay for rviz
+  double overlay_alpha = 0.45;  ///< weight of the class colours in the overlay
+
+  static SegmentationConfig fromConfig(ConfigReader& r) {
+    SegmentationConfig c;
+    r.require("model", c.model, nonEmpty());
+    for (ConfigReader& m : r.list("masks")) {
+      MaskSpec spec;
+      m.require("class", spec.class_name, nonEmpty());
+      m.read("threshold", spec.threshold, inRange(0.0, 1.0));
+      m.read("min_blob_px", spec.min_blob_px, nonNegative<int>());
+      c.masks.push_back(spec);
+    }
+    r.read("publish_overlay", c.publish_overlay);
+    r.read("overlay_alpha", c.overlay_alpha, inRange(0.0, 1.0));
+    return c;
+  }
+};
+
+}  // namespace planetary_perception::segmentation

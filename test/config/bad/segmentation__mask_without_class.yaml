@@ -1,0 +1,3 @@
+# expect: 'masks[0].class': missing (required)
+model: /models/x.onnx
+masks: [{threshold: 0.5}]
