@@ -27,19 +27,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   pp::world::SceneConfig cfg;
-  if (!scene_file.empty()) {
-    try {
-      cfg = pp::world::SceneConfig::fromFile(scene_file);
-    } catch (const pp::ConfigError& e) {
-      std::fprintf(stderr, "world_export: %s\n", e.what());
-      return 2;
-    }
-  } else if (preset == "site") {
-    cfg = pp::world::SceneConfig::site(static_cast<std::uint64_t>(seed));
-  } else if (preset == "depot-dense" || preset == "depot-sparse") {
-    cfg = pp::world::SceneConfig::depot(preset == "depot-dense", static_cast<std::uint64_t>(seed));
-  } else {
-    std::fprintf(stderr, "world_export: unknown --preset '%s' (site, depot-dense, depot-sparse)\n", preset.c_str());
+  try {
+    auto chosen = scene_file.empty() ? pp::world::SceneConfig::preset(preset, static_cast<std::uint64_t>(seed))
+                                     : pp::Result<pp::world::SceneConfig>::success(
+                                           pp::world::SceneConfig::fromFile(scene_file));
+    if (!chosen) throw pp::ConfigError(chosen.error());
+    cfg = *chosen;
+  } catch (const pp::ConfigError& e) {
+    std::fprintf(stderr, "world_export: %s\n", e.what());
     return 2;
   }
   std::error_code ec;

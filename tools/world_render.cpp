@@ -48,14 +48,10 @@ int main(int argc, char** argv) {
   if (!lighting) return fail(lighting.error(), 2);
   w::SceneConfig cfg;
   try {
-    if (!scene_file.empty())
-      cfg = w::SceneConfig::fromFile(scene_file);
-    else if (preset == "site")
-      cfg = w::SceneConfig::site(static_cast<std::uint64_t>(seed));
-    else if (preset == "depot-dense" || preset == "depot-sparse")
-      cfg = w::SceneConfig::depot(preset == "depot-dense", static_cast<std::uint64_t>(seed));
-    else
-      return fail("unknown --preset '" + preset + "' (depot-dense, depot-sparse, site)", 2);
+    auto chosen = scene_file.empty() ? w::SceneConfig::preset(preset, static_cast<std::uint64_t>(seed))
+                                     : pp::Result<w::SceneConfig>::success(w::SceneConfig::fromFile(scene_file));
+    if (!chosen) return fail(chosen.error(), 2);
+    cfg = *chosen;
   } catch (const pp::ConfigError& e) {
     return fail(e.what(), 2);
   }

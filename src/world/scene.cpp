@@ -179,6 +179,13 @@ SceneConfig SceneConfig::site(std::uint64_t seed) {
   return c;
 }
 
+Result<SceneConfig> SceneConfig::preset(const std::string& name, std::uint64_t seed) {
+  if (name == "site") return Result<SceneConfig>::success(site(seed));
+  if (name == "depot-dense" || name == "depot-sparse")
+    return Result<SceneConfig>::success(depot(name == "depot-dense", seed));
+  return Result<SceneConfig>::failure("unknown scene preset '" + name + "' (depot-dense, depot-sparse, site)");
+}
+
 SceneConfig SceneConfig::fromConfig(ConfigReader& r) {
   SceneConfig c;
   int seed = static_cast<int>(c.seed);

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "planetary_perception/common/config.h"
+#include "planetary_perception/common/result.h"
 #include "planetary_perception/common/se3.h"
 
 namespace planetary_perception::world {
@@ -72,6 +73,8 @@ struct SceneConfig {
 
   static SceneConfig depot(bool dense, std::uint64_t seed = 1);
   static SceneConfig site(std::uint64_t seed = 1);
+  /// "depot-dense", "depot-sparse" or "site"; fails naming the choices for another name.
+  static Result<SceneConfig> preset(const std::string& name, std::uint64_t seed = 1);
 
   /// Reads and checks every field (throws ConfigError naming the key).
   static SceneConfig fromConfig(ConfigReader& reader);
