@@ -100,6 +100,7 @@ target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
 
 # Segmentation: trained networks (ONNX) run with OpenCV dnn.
 add_library(${PROJECT_NAME}_segmentation
+  src/segmentation/evaluation.cpp
   src/segmentation/segmenter.cpp
 )
 target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} yaml-cpp)
@@ -144,6 +145,9 @@ foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
+add_executable(segmentation_eval tools/segmentation_eval.cpp)
+target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
+
 # Benchmarks (make bench).
 add_executable(world_bench bench/world_bench.cpp)
 target_link_libraries(world_bench ${PROJECT_NAME}_world)
@@ -156,7 +160,7 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -262,7 +266,10 @@ if(CATKIN_ENABLE_TESTING)
       ${PP_SOURCE_DIR}/scripts/segmentation_models.py
     COMMENT "Training a tiny segmentation model (the training script for two steps)")
   add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx)
-  catkin_add_gtest(test_segmentation test/unit/segmentation/test_segmenter.cpp)
+  catkin_add_gtest(test_segmentation
+    test/unit/segmentation/test_evaluation.cpp
+    test/unit/segmentation/test_segmenter.cpp
+  )
   target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
   target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
   add_dependencies(test_segmentation pp_test_model)
