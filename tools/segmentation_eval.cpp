@@ -57,10 +57,7 @@ int main(int argc, char** argv) {
   cli.option("overlays", overlays, "write prediction overlays here");
   cli.option("max-images", max_images, "score at most this many images (0: all)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
-  auto fail = [](const std::string& what, int code) {
-    std::fprintf(stderr, "segmentation_eval: %s\n", what.c_str());
-    return code;
-  };
+  auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   auto segmenter = seg::Segmenter::load(model);
   if (!segmenter) return fail(segmenter.error(), 2);
   std::vector<Item> items;

@@ -38,17 +38,11 @@ int main(int argc, char** argv) {
   cfg.labels = !no_labels;
   cfg.depth = !no_depth;
   cfg.progress = !quiet;
-  if (const std::string p = cfg.problem(); !p.empty()) {
-    std::fprintf(stderr, "world_capture_grid: %s\n", p.c_str());
-    return 2;
-  }
+  if (const std::string p = cfg.problem(); !p.empty()) return cli.fail(p, 2);
   std::fprintf(stderr, "world_capture_grid: %zu stereo pairs at scale %.2f into %s\n", cfg.size(), cfg.scale,
                out.c_str());
   const auto ds = pp::world::writeCaptureGrid(cfg, out);
-  if (!ds) {
-    std::fprintf(stderr, "world_capture_grid: %s\n", ds.error().c_str());
-    return 1;
-  }
+  if (!ds) return cli.fail(ds.error(), 1);
   std::printf("wrote %zu captures to %s (index.yaml, index.csv)\n", ds->captures.size(), out.c_str());
   return 0;
 }

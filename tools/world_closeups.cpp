@@ -54,10 +54,7 @@ int main(int argc, char** argv) {
     cfg.target_sun_elevation_deg = rng.uniform(20.0, 70.0);
     cfg.target_modality = modality == "albedo" ? pp::world::Modality::kAlbedo : pp::world::Modality::kVisible;
     const auto pair = pp::world::renderCloseup(cfg);
-    if (!pair) {
-      std::fprintf(stderr, "world_closeups: %s\n", pair.error().c_str());
-      return 1;
-    }
+    if (!pair) return cli.fail(pair.error(), 1);
     char name[32];
     std::snprintf(name, sizeof name, "%04d", i);
     const std::string base = out + "/" + name;

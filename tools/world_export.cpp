@@ -48,10 +48,7 @@ int main(int argc, char** argv) {
   const pp::world::Dem dem = pp::world::groundTruthDem(renderer, cell);
   for (const pp::Status& s : {pp::world::writeDemGeoTiff(dem, out + "/dem.tif"),
                               pp::world::writeDemPointCloud(dem, out + "/terrain.pcd")})
-    if (!s) {
-      std::fprintf(stderr, "world_export: %s\n", s.error().c_str());
-      return 1;
-    }
+    if (!s) return cli.fail(s.error(), 1);
   std::ofstream(out + "/scene.yaml") << cfg.toYaml();
   std::printf("wrote %s/dem.tif (%d x %d cells of %.3f m), %s/terrain.pcd, %s/scene.yaml\n", out.c_str(),
               dem.height.cols, dem.height.rows, cell, out.c_str(), out.c_str());

@@ -35,10 +35,7 @@ int main(int argc, char** argv) {
   cli.option("light", light, "lab lighting: all, north, east, south, west");
   cli.option("sun", sun, "a sun instead: azimuth,elevation [deg] (azimuth clockwise from north)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
-  auto fail = [](const std::string& what, int code) {
-    std::fprintf(stderr, "world_render: %s\n", what.c_str());
-    return code;
-  };
+  auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   if (eye.size() != 3 || target.size() != 3 || (!sun.empty() && sun.size() != 2))
     return fail("--eye and --target take x,y,z and --sun azimuth,elevation", 2);
   if (seed < 0 || !(scale > 0.01 && scale <= 2)) return fail("need --seed >= 0 and --scale in (0.01, 2]", 2);

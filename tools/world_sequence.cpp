@@ -136,22 +136,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (const std::string p = cfg.problem(); !p.empty()) {
-    std::fprintf(stderr, "world_sequence: %s\n", p.c_str());
-    return 2;
-  }
+  if (const std::string p = cfg.problem(); !p.empty()) return cli.fail(p, 2);
   const pp::world::Scene scene = pp::world::generateScene(scene_cfg);
   const auto frames = pp::world::planSequence(scene, cfg);
-  if (!frames) {
-    std::fprintf(stderr, "world_sequence: %s\n", frames.error().c_str());
-    return 2;
-  }
+  if (!frames) return cli.fail(frames.error(), 2);
   const pp::StereoCamera rig = pp::world::makeStereo(*pp::world::rigSpec(cfg.rig), cfg.scale);
   auto euroc = pp::world::EurocWriter::create(out, rig, cfg, frames->front().T_mast_left);
-  if (!euroc) {
-    std::fprintf(stderr, "world_sequence: %s\n", euroc.error().c_str());
-    return 1;
-  }
+  if (!euroc) return cli.fail(euroc.error(), 1);
   pp::world::EurocWriter& writer = euroc.value();
   std::unique_ptr<BagSink> bag;
   try {
@@ -178,10 +169,7 @@ int main(int argc, char** argv) {
       !quiet);
   pp::Status closed = status ? writer.close() : status;
   if (bag) bag->close();
-  if (!closed) {
-    std::fprintf(stderr, "world_sequence: %s\n", closed.error().c_str());
-    return 1;
-  }
+  if (!closed) return cli.fail(closed.error(), 1);
   std::printf("wrote %zu stereo frames to %s%s\n", frames->size(), out.c_str(),
               bag ? (" and " + bag_path).c_str() : "");
   return 0;

@@ -109,6 +109,11 @@ std::string CommandLine::usage() const {
   return s.str();
 }
 
+int CommandLine::fail(const std::string& what, int code) const {
+  std::fprintf(stderr, "%s: %s\n", program_.c_str(), what.c_str());
+  return code;
+}
+
 int CommandLine::parse(int argc, char** argv) {
   auto error = [this](const std::string& what) {
     std::fprintf(stderr, "%s: %s\n\n%s", program_.c_str(), what.c_str(), usage().c_str());
