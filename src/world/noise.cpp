@@ -62,42 +62,39 @@ inline double octaveWeight(double wavelength, double min_wavelength) {
   return std::clamp(wavelength / min_wavelength - 1.0, 0.0, 1.0);
 }
 
-}  // namespace
-
-double Fbm::operator()(const Eigen::Vector3d& p, double min_wavelength, Eigen::Vector3d* grad) const {
-  double sum = 0, norm = 0, amplitude = 1, lambda = wavelength;
+// The octave sum shared by the 2-D and 3-D fractals: noise(k, lambda, g) evaluates octave k at
+// wavelength lambda, writing its gradient to g when g is non-null.
+template <typename Grad, typename Noise>
+double fractalSum(const Fbm& f, double min_wavelength, Grad* grad, Noise&& noise) {
+  double sum = 0, norm = 0, amplitude = 1, lambda = f.wavelength;
   if (grad) grad->setZero();
-  for (int k = 0; k < octaves; ++k) {
+  for (int k = 0; k < f.octaves; ++k) {
     const double weight = octaveWeight(lambda, min_wavelength);
     norm += amplitude;
     if (weight > 0) {
-      Eigen::Vector3d g;
-      sum += weight * amplitude * valueNoise3(p / lambda, seed + 7919 * k, grad ? &g : nullptr);
+      Grad g;
+      sum += weight * amplitude * noise(k, lambda, grad ? &g : nullptr);
       if (grad) *grad += weight * amplitude / lambda * g;
     }
-    amplitude *= gain;
-    lambda /= lacunarity;
+    amplitude *= f.gain;
+    lambda /= f.lacunarity;
   }
   if (grad) *grad /= norm;
   return sum / norm;
 }
 
+}  // namespace
+
+double Fbm::operator()(const Eigen::Vector3d& p, double min_wavelength, Eigen::Vector3d* grad) const {
+  return fractalSum(*this, min_wavelength, grad, [&](int k, double lambda, Eigen::Vector3d* g) {
+    return valueNoise3(p / lambda, seed + 7919 * k, g);
+  });
+}
+
 double Fbm::operator()(double x, double y, double min_wavelength, Eigen::Vector2d* grad) const {
-  double sum = 0, norm = 0, amplitude = 1, lambda = wavelength;
-  if (grad) grad->setZero();
-  for (int k = 0; k < octaves; ++k) {
-    const double weight = octaveWeight(lambda, min_wavelength);
-    norm += amplitude;
-    if (weight > 0) {
-      Eigen::Vector2d g;
-      sum += weight * amplitude * valueNoise2(x / lambda, y / lambda, seed + 7919 * k, grad ? &g : nullptr);
-      if (grad) *grad += weight * amplitude / lambda * g;
-    }
-    amplitude *= gain;
-    lambda /= lacunarity;
-  }
-  if (grad) *grad /= norm;
-  return sum / norm;
+  return fractalSum(*this, min_wavelength, grad, [&](int k, double lambda, Eigen::Vector2d* g) {
+    return valueNoise2(x / lambda, y / lambda, seed + 7919 * k, g);
+  });
 }
 
 }  // namespace planetary_perception::world
