@@ -111,6 +111,7 @@ add_library(${PROJECT_NAME}_world
   src/world/closeup.cpp
   src/world/depot_publisher_config.cpp
   src/world/export.cpp
+  src/world/horizon_views.cpp
   src/world/noise.cpp
   src/world/renderer.cpp
   src/world/rigs.cpp
@@ -140,15 +141,17 @@ target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
 target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
-set(PP_TOOLS world_capture_grid world_closeups world_export world_render)
+set(PP_TOOLS world_capture_grid world_closeups world_export world_horizon_views world_render)
 foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
 add_executable(segmentation_eval tools/segmentation_eval.cpp)
-target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
+target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation)
 
 # Benchmarks (make bench).
+add_executable(segmentation_bench bench/segmentation_bench.cpp)
+target_link_libraries(segmentation_bench ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
 target_link_libraries(world_bench ${PROJECT_NAME}_world)
 
@@ -160,7 +163,7 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_eval world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_bench segmentation_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -260,7 +263,7 @@ if(CATKIN_ENABLE_TESTING)
   set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
   add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
     COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube
-      --world ${PP_TEST_DEPOT} --size 192x128 --epochs 2 --max-steps 2 --threads 1
+      --data ${PP_TEST_DEPOT} --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
       --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
     DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
       ${PP_SOURCE_DIR}/scripts/segmentation_models.py
@@ -273,6 +276,26 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
   target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
   add_dependencies(test_segmentation pp_test_model)
+
+  # The shipped models against their recorded scores, on slices of their synthetic test sets (same
+  # generators and seeds as in models/README.md) and on the real data in ../shared/data.
+  set(PP_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
+  add_custom_command(OUTPUT ${PP_TEST_DATA}/depot_unseen/index.yaml
+    COMMAND world_capture_grid --out ${PP_TEST_DATA}/depot_unseen --seed 12 --scale 0.25 --distances 1 --angles 100
+      --heights 1.6 --lights all,west --no-depth --quiet
+    DEPENDS world_capture_grid
+    COMMENT "Rendering a slice of the unseen test depots")
+  add_custom_command(OUTPUT ${PP_TEST_DATA}/horizons_unseen/index.csv
+    COMMAND world_horizon_views --out ${PP_TEST_DATA}/horizons_unseen --views 6 --scenes 2 --seed 41 --quiet
+    DEPENDS world_horizon_views
+    COMMENT "Rendering a slice of the unseen test horizons")
+  add_custom_target(pp_test_slices DEPENDS ${PP_TEST_DATA}/depot_unseen/index.yaml
+    ${PP_TEST_DATA}/horizons_unseen/index.csv)
+  catkin_add_gtest(test_shipped_models test/unit/segmentation/test_shipped_models.cpp)
+  target_link_libraries(test_shipped_models ${PROJECT_NAME}_segmentation gtest_main)
+  target_compile_definitions(test_shipped_models PRIVATE PP_MODELS_DIR="${PP_SOURCE_DIR}/models"
+    PP_TEST_DATA_DIR="${PP_TEST_DATA}" PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")
+  add_dependencies(test_shipped_models pp_test_slices)
 
   add_executable(test_segmentation_node EXCLUDE_FROM_ALL test/ros/test_segmentation_node.cpp)
   target_link_libraries(test_segmentation_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation)

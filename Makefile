@@ -56,14 +56,15 @@ demo: build
 # BENCH_GRID=quick renders 80 capture-grid pairs instead of all 1,040.
 BENCH_GRID ?= full
 bench: build
+	$(WS)/devel/lib/$(PKG)/segmentation_bench --models $(ROOT)/models
 	$(WS)/devel/lib/$(PKG)/world_bench --grid $(BENCH_GRID)
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)
-	cd $(ROOT) && find include src nodes test \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format --dry-run --Werror
+	cd $(ROOT) && find include src nodes test tools bench \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format --dry-run --Werror
 
 format:
-	cd $(ROOT) && find include src nodes test \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format -i
+	cd $(ROOT) && find include src nodes test tools bench \( -name '*.h' -o -name '*.cpp' \) -print0 | xargs -0 clang-format -i
 
 clean:
 	rm -rf $(WS)

@@ -3,14 +3,13 @@
 //     same left image in the same process (the work every consumer of the image does anyway).
 //  2. The capture grid of the tube-localization paper at half resolution (1,040 stereo pairs) with
 //     --jobs threads, written to a temporary folder.
-#include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_util.h"
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/world/capture_grid.h"
 #include "planetary_perception/world/renderer.h"
@@ -19,20 +18,8 @@
 namespace pp = planetary_perception;
 namespace w = planetary_perception::world;
 
-namespace {
-
-double seconds(const std::function<void()>& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
+using planetary_perception::bench::median;
+using planetary_perception::bench::seconds;
 
 int main(int argc, char** argv) {
   std::string grid = "full", out;
@@ -82,8 +69,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "world_bench: %s\n", ds.error().c_str());
     return 1;
   }
-  std::printf("  capture grid, %zu pairs at 1224x1024 with %d threads: %.0f s, %.2f pairs/s, %.2f s per pair per thread\n",
-              ds->captures.size(), jobs, grid_s, ds->captures.size() / grid_s, grid_s * jobs / ds->captures.size());
+  std::printf(
+      "  capture grid, %zu pairs at 1224x1024 with %d threads: %.0f s, %.2f pairs/s, %.2f s per pair per thread\n",
+      ds->captures.size(), jobs, grid_s, ds->captures.size() / grid_s, grid_s * jobs / ds->captures.size());
   if (!keep) std::filesystem::remove_all(out);
   return 0;
 }

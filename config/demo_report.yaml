@@ -18,4 +18,7 @@ groups:
       - fetch_camera_ground_truth
 camera_info_topics:
   - fetch_camera/left/camera_info
+label_topics:
+  - topic: fetch_camera/left/segmentation/labels
+    classes: [sand, rock, tube]
 timeout_s: 15.0

@@ -5,4 +5,6 @@
   <include file="$(find planetary_perception)/launch/rover_frames.launch">
     <arg name="config" value="$(arg rover_frames_config)"/>
   </include>
+  <!-- Rock / sand / tube classes of the Fetch left camera (masks for the tube localizer). -->
+  <include file="$(find planetary_perception)/launch/segmentation.launch"/>
 </launch>

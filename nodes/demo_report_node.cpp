@@ -6,6 +6,7 @@
 #include <ros/ros.h>
 #include <ros/topic.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "planetary_perception/common/demo_report_config.h"
@@ -60,6 +61,21 @@ int main(int argc, char** argv) {
       }
       std::printf("\n%s: %ux%u, fx %.1f px, frame %s\n", nh.resolveName(topic).c_str(), info->width, info->height,
                   info->K[0], info->header.frame_id.c_str());
+    }
+    for (const auto& labels : cfg.label_topics) {
+      const auto image = ros::topic::waitForMessage<sensor_msgs::Image>(labels.topic, nh, ros::Duration(cfg.timeout_s));
+      if (!image || image->encoding != "mono8" || image->data.empty()) {
+        std::printf("\n%s: MISSING (no mono8 label image within %.0f s)\n", nh.resolveName(labels.topic).c_str(),
+                    cfg.timeout_s);
+        ++missing;
+        continue;
+      }
+      std::vector<std::size_t> counts(256, 0);
+      for (const std::uint8_t v : image->data) ++counts[v];
+      std::printf("\n%s: %ux%u, pixels per class:", nh.resolveName(labels.topic).c_str(), image->width, image->height);
+      for (std::size_t k = 0; k < labels.classes.size(); ++k)
+        std::printf(" %s %.1f %%", labels.classes[k].c_str(), 100.0 * counts[k] / image->data.size());
+      std::printf("\n");
     }
     std::printf("\n");
     if (missing == 0)

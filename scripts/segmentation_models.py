@@ -2,10 +2,9 @@
 
 - Table1Net: the fully convolutional network of the tube-localization paper's Table 1 (three
   convolutions, each followed by 2x2 max-pooling, three deconvolutions), with the kernel sizes and
-  strides of the paper at full resolution (2448x2048) or halved for 1224x1024 input. Greyscale
-  input, per-pixel softmax over its classes.
-- SkyNet: a small encoder-decoder with skip connections for sky / terrain (DeepLab is too big to
-  train here).
+  strides of the paper at full resolution (2448x2048) or halved, plus (optional) two FCN skip
+  connections and a context block at the bottleneck. Greyscale input, per-pixel softmax over its classes.
+- SkyNet: a small U-Net for sky / terrain (DeepLab is too big to train here).
 
 Both take a [N, 1, H, W] float image in [0, 1] with H and W multiples of `stride` and return
 per-pixel class probabilities [N, C, H, W].
@@ -29,7 +28,7 @@ def _same(kernel):
 
 
 class Table1Net(nn.Module):
-    def __init__(self, classes=3, scale=0.5, width=1.0):
+    def __init__(self, classes=3, scale=0.5, width=1.0, skips=True, context=True):
         super().__init__()
         if scale not in TABLE1:
             raise ValueError(f"scale {scale} not in {sorted(TABLE1)}")
@@ -49,53 +48,76 @@ class Table1Net(nn.Module):
         self.deconv3 = nn.ConvTranspose2d(f1, classes, *t["deconv3"])
         self.relu = nn.ReLU()
         self.stride = (s1[0] * 8, s1[1] * 8)
-
-    def forward(self, x):
-        x = self.pool(self.relu(self.conv1(self.pad1(x))))
-        x = self.pool(self.relu(self.conv2(self.pad2(x))))
-        x = self.pool(self.relu(self.conv3(self.pad3(x))))
-        x = self.relu(self.deconv1(x))
-        x = self.relu(self.deconv2(x))
-        return torch.softmax(self.deconv3(x), dim=1)
+        # FCN skips (Long et al., the paper's [7]): pool2 into deconv1's output (same size and
+        # filters), and pool1 scored to the classes and upsampled by conv1's stride x 2 into the
+        # logits, so that a 9-pixel tube survives the 1/16 x 1/24 bottleneck.
+        self.skips = skips
+        if skips:
+            self.skip2 = nn.Conv2d(f2, f2, 1)
+            self.skip1 = nn.ConvTranspose2d(f1, classes, (2 * s1[0], 2 * s1[1]), (2 * s1[0], 2 * s1[1]))
+        # Context at the bottleneck (two 3x3 convolutions, the second dilated, added to pool3):
+        # Table 1's receptive field (about 50 x 70 input pixels) is smaller than a large rock, whose
+        # lit top then reads as sand, and too short to tell a tube from a streak of sand.
+        self.context = context
+        if context:
+            self.ctx1 = nn.Conv2d(f3, f3, 3, padding=1)
+            self.ctx2 = nn.Conv2d(f3, f3, 3, padding=2, dilation=2)
+        # Per-class logit offsets added before the softmax at export (the prior correction of a
+        # network trained with 1 / N_k weights); zero while training.
+        self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
 
     def logits(self, x):
-        x = self.pool(self.relu(self.conv1(self.pad1(x))))
-        x = self.pool(self.relu(self.conv2(self.pad2(x))))
-        x = self.pool(self.relu(self.conv3(self.pad3(x))))
-        x = self.relu(self.deconv1(x))
-        x = self.relu(self.deconv2(x))
-        return self.deconv3(x)
+        p1 = self.pool(self.relu(self.conv1(self.pad1(x))))
+        p2 = self.pool(self.relu(self.conv2(self.pad2(p1))))
+        p3 = self.pool(self.relu(self.conv3(self.pad3(p2))))
+        if self.context:
+            p3 = p3 + self.relu(self.ctx2(self.relu(self.ctx1(p3))))
+        y = self.relu(self.deconv1(p3))
+        if self.skips:
+            y = y + self.skip2(p2)
+        y = self.deconv3(self.relu(self.deconv2(y)))
+        if self.skips:
+            y = y + self.skip1(p1)
+        return y
+
+    def forward(self, x):
+        return torch.softmax(self.logits(x) + self.prior, dim=1)
 
 
 class SkyNet(nn.Module):
-    """Three stride-2 stages down, three up with skip connections; stride 8."""
+    """A small U-Net: five stride-2 stages down (a receptive field that sees the sky above the
+    ground), five up with skip connections; stride 32."""
 
-    def __init__(self, classes=2, width=16):
+    def __init__(self, classes=2, width=16, stages=5):
         super().__init__()
-        w = width
 
+        # No batch normalisation: the augmented training crops and the plain validation images
+        # have different statistics, and running BN statistics made validation swing.
         def block(cin, cout, stride):
-            return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, 1), nn.BatchNorm2d(cout), nn.ReLU())
+            return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, 1), nn.ReLU(), nn.Conv2d(cout, cout, 3, 1, 1), nn.ReLU())
 
-        self.d1, self.d2, self.d3 = block(1, w, 2), block(w, 2 * w, 2), block(2 * w, 4 * w, 2)
-        self.u3 = nn.ConvTranspose2d(4 * w, 2 * w, 2, 2)
-        self.u2 = nn.ConvTranspose2d(2 * w, w, 2, 2)
-        self.u1 = nn.ConvTranspose2d(w, w, 2, 2)
-        self.head = nn.Conv2d(w, classes, 3, 1, 1)
+        widths = [min(width * 2 ** i, width * 4) for i in range(stages)]
+        self.down = nn.ModuleList(block(cin, cout, 2) for cin, cout in zip([1] + widths[:-1], widths))
+        # Up k takes stage k + 1's features to stage k's size and channels.
+        self.up = nn.ModuleList(nn.ConvTranspose2d(widths[k + 1], widths[k], 2, 2) for k in range(stages - 1))
+        self.last = nn.ConvTranspose2d(widths[0], width, 2, 2)
+        self.head = nn.Conv2d(width, classes, 3, 1, 1)
         self.relu = nn.ReLU()
-        self.stride = (8, 8)
+        self.stride = (2 ** stages, 2 ** stages)
+        self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
 
     def logits(self, x):
-        a = self.d1(x)
-        b = self.d2(a)
-        c = self.d3(b)
-        y = self.relu(self.u3(c) + b)
-        y = self.relu(self.u2(y) + a)
-        y = self.relu(self.u1(y))
-        return self.head(y)
+        skips = []
+        for d in self.down:
+            x = d(x)
+            skips.append(x)
+        y = skips[-1]
+        for k in reversed(range(len(self.up))):
+            y = self.relu(self.up[k](y) + skips[k])
+        return self.head(self.relu(self.last(y)))
 
     def forward(self, x):
-        return torch.softmax(self.logits(x), dim=1)
+        return torch.softmax(self.logits(x) + self.prior, dim=1)
 
 
 def export_onnx(model, path, height, width):

@@ -41,57 +41,124 @@ TASKS = {
 AI4MARS_TO_LABEL = {0: 0, 1: 1, 2: 0, 3: 1}
 
 
-def world_samples(folder, task):
-    """(image path, label path) of every left image of a capture dataset."""
-    with open(os.path.join(folder, "index.yaml")) as f:
-        index = yaml.safe_load(f)
+def folder_samples(folder):
+    """(image, labels, kind, tile) of a labelled folder, in the order of the C++ labelledFolder:
+    index.yaml (world capture dataset), index.csv with image,labels (world label values) or
+    image,mask (AI4Mars), or <name>_color.png (a MarsScapes panorama cut into square tiles)."""
     out = []
-    for c in index["captures"]:
-        if "labels_left" in c:
-            out.append((os.path.join(folder, c["left"]), os.path.join(folder, c["labels_left"]), "world"))
+    if os.path.exists(os.path.join(folder, "index.yaml")):
+        with open(os.path.join(folder, "index.yaml")) as f:
+            for c in yaml.safe_load(f)["captures"]:
+                if "labels_left" in c:
+                    out.append((os.path.join(folder, c["left"]), os.path.join(folder, c["labels_left"]), "world", None))
+    elif os.path.exists(os.path.join(folder, "index.csv")):
+        with open(os.path.join(folder, "index.csv")) as f:
+            rows = csv.DictReader(f)
+            kind = "ai4mars" if "mask" in rows.fieldnames and "labels" not in rows.fieldnames else "world"
+            for row in rows:
+                out.append((os.path.join(folder, row["image"]), os.path.join(folder, row["mask" if kind == "ai4mars" else "labels"]),
+                            kind, None))
+    else:
+        for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+            if name.endswith("_color.png") and len(name) > 10:
+                colour = os.path.join(folder, name)
+                h, w = cv2.imread(colour).shape[:2]
+                side = min(h, w)
+                for x in range(0, w, side):
+                    out.append((colour[:-len("_color.png")] + ".png", colour, "marsscapes", (min(x, w - side), 0, side, h)))
     if not out:
-        raise SystemExit(f"{folder}: no captures with labels_left")
+        raise SystemExit(f"{folder}: no labelled images (index.yaml, index.csv or *_color.png)")
     return out
 
 
-def ai4mars_samples(folder):
-    out = []
-    with open(os.path.join(folder, "index.csv")) as f:
-        for row in csv.DictReader(f):
-            out.append((os.path.join(folder, row["image"]), os.path.join(folder, row["mask"]), "ai4mars"))
-    if not out:
-        raise SystemExit(f"{folder}/index.csv: no images")
-    return out
-
-
-def load(sample, task, size):
-    image_path, label_path, kind = sample
+def load(sample, task, input_width):
+    """Greyscale uint8 image and int64 labels in the task's classes, resized to input_width (the
+    model's working width)."""
+    image_path, label_path, kind, tile = sample
     image = cv2.imread(image_path, cv2.IMREAD_GRAYSCALE)
-    labels = cv2.imread(label_path, cv2.IMREAD_UNCHANGED)
+    labels = cv2.imread(label_path, cv2.IMREAD_COLOR if kind == "marsscapes" else cv2.IMREAD_UNCHANGED)
     if image is None or labels is None:
         raise SystemExit(f"cannot read {image_path} or {label_path}")
-    if labels.ndim == 3:
-        labels = labels[:, :, 0]
-    if kind == "ai4mars":
-        mapped = np.full(labels.shape, IGNORE, np.uint8)
-        for value, label in AI4MARS_TO_LABEL.items():
-            mapped[labels == value] = label
-        labels = mapped
-    if task == "sky_terrain":
-        labels = np.where(labels == IGNORE, IGNORE, (labels == 3).astype(np.uint8))
-    image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+    if tile is not None:
+        x, y, w, h = tile
+        image, labels = image[y:y + h, x:x + w], labels[y:y + h, x:x + w]
+    if kind == "marsscapes":
+        if task != "sky_terrain":
+            raise SystemExit(f"{label_path}: MarsScapes labels give sky and terrain only")
+        bgr = labels.astype(np.int32)
+        code = bgr[:, :, 0] + 256 * bgr[:, :, 1] + 65536 * bgr[:, :, 2]
+        labels = np.zeros(code.shape, np.uint8)
+        labels[code == 19 + 256 * 56 + 65536 * 34] = 1
+        labels[(code == 0) | (code == 128 * (1 + 256 + 65536))] = IGNORE
+    else:
+        if labels.ndim == 3:
+            labels = labels[:, :, 0]
+        if kind == "ai4mars":
+            if task != "rock_sand_tube":
+                raise SystemExit(f"{label_path}: AI4Mars labels give rock and sand only")
+            mapped = np.full(labels.shape, IGNORE, np.uint8)
+            for value, label in AI4MARS_TO_LABEL.items():
+                mapped[labels == value] = label
+            labels = mapped
+        if task == "sky_terrain":
+            labels = np.where(labels == IGNORE, IGNORE, (labels == 3).astype(np.uint8))
+        elif kind == "world" and (labels == 3).any():
+            labels = np.where(labels == 3, IGNORE, labels)
+    size = (input_width, max(1, round(image.shape[0] * input_width / image.shape[1])))
+    image = cv2.resize(image, size, interpolation=cv2.INTER_AREA if size[0] < image.shape[1] else cv2.INTER_LINEAR)
     labels = cv2.resize(labels, size, interpolation=cv2.INTER_NEAREST)
-    return image.astype(np.float32) / 255.0, labels.astype(np.int64)
+    return image, labels.astype(np.int64), kind
 
 
-def mirrored(images, labels):
-    """The paper's augmentation: each image, and its horizontal, vertical and double mirror."""
-    out_i, out_l = [], []
-    for i, l in zip(images, labels):
-        for flip in (None, 1, 0, -1):
-            out_i.append(i if flip is None else cv2.flip(i, flip))
-            out_l.append(l if flip is None else cv2.flip(l.astype(np.uint8), flip).astype(np.int64))
-    return out_i, out_l
+def random_view(image, labels, crop, rare, sky, rng):
+    """The paper's mirroring (none, horizontal, vertical or both, drawn at random; horizontal only
+    when there is a sky class) of a random crop; half of the crops of an image with a rare class
+    (the tube) are centred on it."""
+    cw, ch = crop
+    h, w = labels.shape
+    if h < ch or w < cw:  # pad small images (ignored labels) up to the crop
+        image = cv2.copyMakeBorder(image, 0, max(0, ch - h), 0, max(0, cw - w), cv2.BORDER_REFLECT_101)
+        labels = np.pad(labels, ((0, max(0, ch - h)), (0, max(0, cw - w))), constant_values=IGNORE)
+        h, w = labels.shape
+    ys, xs = np.nonzero(labels == rare) if rare is not None else ((), ())
+    if len(ys) and rng.random() < 0.5:
+        k = rng.integers(len(ys))
+        y0 = int(np.clip(ys[k] - ch // 2 + rng.integers(-ch // 4, ch // 4 + 1), 0, h - ch))
+        x0 = int(np.clip(xs[k] - cw // 2 + rng.integers(-cw // 4, cw // 4 + 1), 0, w - cw))
+    else:
+        y0, x0 = int(rng.integers(h - ch + 1)), int(rng.integers(w - cw + 1))
+    i, l = image[y0:y0 + ch, x0:x0 + cw].astype(np.float32), labels[y0:y0 + ch, x0:x0 + cw]
+    if sky is not None and rng.random() < 0.7 and (l == sky).any() and (l != sky).any():
+        # The rendered sky is one smooth gradient, often saturated by the auto-exposure: repaint it
+        # as another gradient with noise, and scale the ground so that the sky is 1.15 to 2.6 times
+        # as bright (Curiosity's Mastcam panorama of MarsScapes 137_1: 2.2), so that the network
+        # learns the boundary rather than one grey level.
+        ground = (l != sky) & (l != IGNORE)
+        level = rng.uniform(110, 250)
+        i = np.where(ground, i * (level / rng.uniform(1.15, 2.6)) / max(float(i[ground].mean()), 1.0), i)
+        top, bottom = level * rng.uniform(0.85, 1.15, 2)
+        ramp = np.linspace(top, bottom, ch, dtype=np.float32)[:, None] + rng.normal(0, rng.uniform(0, 4), (ch, cw))
+        i = np.clip(np.where(l == sky, ramp, i), 0, 255)
+    # Photometric jitter (gain, gamma, offset): real cameras and real Mars are not the renderer's.
+    i = 255.0 * (np.clip(i * rng.uniform(0.7, 1.3) + rng.uniform(-20, 20), 0, 255) / 255.0) ** rng.uniform(0.7, 1.4)
+    i = np.clip(i, 0, 255).astype(np.uint8)
+    # Sky is above the ground: horizontal mirroring only for sky / terrain.
+    flips = (None, 1) if sky is not None else (None, 1, 0, -1)
+    flip = flips[rng.integers(len(flips))]
+    if flip is not None:
+        i, l = cv2.flip(i, flip), cv2.flip(l.astype(np.uint8), flip).astype(np.int64)
+    return i, l
+
+
+def padded_logits(model, image):
+    """Logits of a whole image, padded by reflection to the network's stride and cropped back (as
+    the C++ Segmenter does)."""
+    sh, sw = model.stride
+    h, w = image.shape
+    x = cv2.copyMakeBorder(image, 0, (-h) % sh, 0, (-w) % sw, cv2.BORDER_REFLECT_101)
+    with torch.no_grad():
+        out = model.logits(torch.tensor(x, dtype=torch.float32)[None, None] / 255.0)
+    return out[0, :, :h, :w]
 
 
 def confusion(pred, truth, n):
@@ -115,19 +182,46 @@ def scores(cm):
     return out
 
 
+def evaluate(model, val, classes, loss_fn, prior=None):
+    """Confusion matrices (all, and per data source) and the mean validation loss, whole images."""
+    n = len(classes)
+    cms = {"all": np.zeros((n, n), np.int64)}
+    loss = 0.0
+    for image, labels, kind in val:
+        logits = padded_logits(model, image)
+        loss += float(loss_fn(logits[None], torch.tensor(labels)[None]))
+        if prior is not None:
+            logits = logits + torch.tensor(prior, dtype=torch.float32)[:, None, None]
+        cm = confusion(logits.argmax(0).numpy().ravel(), labels.ravel(), n)
+        cms["all"] += cm
+        cms[kind] = cms.get(kind, np.zeros((n, n), np.int64)) + cm
+    return cms, loss / max(len(val), 1)
+
+
+def mean_iou(cm):
+    return float(np.mean([s["iou"] for s in scores(cm)]))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", choices=sorted(TASKS), required=True)
-    p.add_argument("--world", action="append", default=[], help="capture dataset folder (repeatable)")
-    p.add_argument("--ai4mars", help="AI4Mars folder with index.csv (rock_sand_tube only)")
-    p.add_argument("--size", default="384x320", help="training resolution WxH (multiples of the network stride)")
+    p.add_argument("--data", action="append", default=[], required=True,
+                   help="labelled folder for training and validation (repeatable): world capture dataset, "
+                        "world_horizon_views, AI4Mars, MarsScapes")
+    p.add_argument("--test", action="append", default=[], help="labelled folder scored after training only (repeatable)")
+    p.add_argument("--repeat-real", type=int, default=2, help="times each real (AI4Mars, MarsScapes) image is seen per epoch")
+    p.add_argument("--input-width", type=int, default=612,
+                   help="working width: every image is resized to it (keeping its aspect), here and in C++")
+    p.add_argument("--crop", default="240x256", help="training crop WxH (multiples of the network stride)")
     p.add_argument("--scale", type=float, default=0.5, help="Table 1 layer table: 1.0 (2448x2048) or 0.5")
     p.add_argument("--width", type=float, default=0.25, help="filters relative to the paper's (Table 1) or base width (sky)")
+    p.add_argument("--no-skips", action="store_true", help="without the FCN skip connections")
+    p.add_argument("--no-context", action="store_true", help="without the context block (with --no-skips: Table 1 exactly)")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many optimiser steps (tests)")
     p.add_argument("--batch", type=int, default=4)
     p.add_argument("--lr", type=float, default=1e-4)
-    p.add_argument("--folds", type=int, default=8)
+    p.add_argument("--folds", type=int, default=8, help="k of the k-fold split (the paper's 8)")
     p.add_argument("--fold", type=int, default=0, help="held-out fold")
     p.add_argument("--patience", type=int, default=10, help="epochs without a better accuracy before stopping")
     p.add_argument("--seed", type=int, default=1)
@@ -139,76 +233,70 @@ def main():
     random.seed(a.seed)
     np.random.seed(a.seed)
     torch.manual_seed(a.seed)
+    rng = np.random.default_rng(a.seed)
     torch.set_num_threads(a.threads)
     torch.use_deterministic_algorithms(True)
     classes = TASKS[a.task]["classes"]
     try:
-        w, h = (int(v) for v in a.size.lower().split("x"))
+        cw, ch = (int(v) for v in a.crop.lower().split("x"))
     except ValueError:
-        raise SystemExit(f"--size '{a.size}' is not WxH")
+        raise SystemExit(f"--crop '{a.crop}' is not WxH")
+    if a.input_width < 8:
+        raise SystemExit(f"--input-width {a.input_width}: too small")
 
-    samples = []
-    for folder in a.world:
-        samples += world_samples(folder, a.task)
-    if a.ai4mars:
-        if a.task != "rock_sand_tube":
-            raise SystemExit("--ai4mars is for rock_sand_tube")
-        samples += ai4mars_samples(a.ai4mars)
-    if len(samples) < 2:
-        raise SystemExit("need at least two labelled images (--world, --ai4mars)")
-    model = (Table1Net(len(classes), a.scale, a.width) if a.task == "rock_sand_tube"
+    folders = [folder_samples(folder) for folder in a.data]
+    model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context) if a.task == "rock_sand_tube"
              else SkyNet(len(classes), max(4, int(16 * a.width * 4))))
     sh, sw = model.stride
-    if h % sh or w % sw:
-        raise SystemExit(f"--size {w}x{h}: width must be a multiple of {sw} and height of {sh}")
+    if ch % sh or cw % sw:
+        raise SystemExit(f"--crop {cw}x{ch}: width must be a multiple of {sw} and height of {sh}")
 
-    order = list(range(len(samples)))
-    random.shuffle(order)
-    folds = max(2, min(a.folds, len(samples)))
-    val_idx = [i for n, i in enumerate(order) if n % folds == a.fold % folds]
-    train_idx = [i for i in order if i not in set(val_idx)]
-    train = [load(samples[i], a.task, (w, h)) for i in train_idx]
-    val = [load(samples[i], a.task, (w, h)) for i in val_idx]
-    ti, tl = mirrored([x for x, _ in train], [y for _, y in train])
-    counts = np.bincount(np.concatenate([l[l != IGNORE].ravel() for l in tl]), minlength=len(classes))
+    # Item n of each folder is held out when n % folds == fold (segmentation_eval --folds --fold
+    # picks the same images).
+    train, val = [], []
+    for items in folders:
+        for n, item in enumerate(items):
+            (val if n % a.folds == a.fold % a.folds else train).append(load(item, a.task, a.input_width))
+    if not train or not val:
+        raise SystemExit("need labelled images for both training and validation (more images, or fewer --folds)")
+    train += [t for t in train if t[2] != "world" for _ in range(max(0, a.repeat_real - 1))]
+    counts = np.bincount(np.concatenate([l[l != IGNORE].ravel() for _, l, _ in train]), minlength=len(classes))
     weights = 1.0 / np.maximum(counts, 1)  # Eq. 4: 1 / N_k
     weights = weights / weights.sum() * len(classes)
     loss_fn = torch.nn.CrossEntropyLoss(weight=torch.tensor(weights, dtype=torch.float32), ignore_index=IGNORE)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
-    X = torch.tensor(np.stack(ti))[:, None]
-    Y = torch.tensor(np.stack(tl))
-    VX = torch.tensor(np.stack([x for x, _ in val]))[:, None]
-    VY = np.stack([y for _, y in val])
-    print(f"{a.task}: {len(train)} training images (x4 mirrored), {len(val)} validation, classes {classes}, "
-          f"pixels per class {counts.tolist()}", flush=True)
+    rare = classes.index("tube") if "tube" in classes else None
+    sky = classes.index("sky") if "sky" in classes else None
+    print(f"{a.task}: {len(train)} training images, {len(val)} validation, classes {classes}, "
+          f"pixels per class {counts.tolist()}, working width {a.input_width}, crops {cw}x{ch}", flush=True)
 
     best, best_state, best_epoch, stale, steps, log = -1.0, None, -1, 0, 0, []
     for epoch in range(a.epochs):
         t0 = time.time()
         model.train()
-        perm = torch.randperm(len(X))
-        total = 0.0
-        for b in range(0, len(X), a.batch):
-            idx = perm[b:b + a.batch]
+        total, seen = 0.0, 0
+        perm = rng.permutation(len(train))
+        for b in range(0, len(perm), a.batch):
+            views = [random_view(train[i][0], train[i][1], (cw, ch), rare, sky, rng) for i in perm[b:b + a.batch]]
+            x = torch.tensor(np.stack([v[0] for v in views]), dtype=torch.float32)[:, None] / 255.0
+            y = torch.tensor(np.stack([v[1] for v in views]))
             opt.zero_grad()
-            loss = loss_fn(model.logits(X[idx]), Y[idx])
+            loss = loss_fn(model.logits(x), y)
             loss.backward()
             opt.step()
-            total += float(loss) * len(idx)
+            total += float(loss) * len(views)
+            seen += len(views)
             steps += 1
             if a.max_steps and steps >= a.max_steps:
                 break
         model.eval()
-        with torch.no_grad():
-            logits = model.logits(VX)
-            val_loss = float(loss_fn(logits, torch.tensor(VY)))
-            pred = logits.argmax(1).numpy()
-        cm = confusion(pred.ravel(), VY.ravel(), len(classes))
-        per_class = scores(cm)
+        cms, val_loss = evaluate(model, val, classes, loss_fn)
+        per_class = scores(cms["all"])
         accuracy = float(np.mean([s["accuracy"] for s in per_class]))
-        entry = dict(epoch=epoch, train_loss=total / len(X), val_loss=val_loss, accuracy=accuracy,
-                     confusion=cm.tolist(), classes={c: s for c, s in zip(classes, per_class)},
-                     seconds=time.time() - t0)
+        entry = dict(epoch=epoch, train_loss=total / max(seen, 1), val_loss=val_loss, accuracy=accuracy,
+                     confusion=cms["all"].tolist(), classes={c: s for c, s in zip(classes, per_class)},
+                     iou_by_source={k: [round(s["iou"], 4) for s in scores(cm)] for k, cm in cms.items()},
+                     seconds=round(time.time() - t0, 1))
         log.append(entry)
         print(json.dumps(entry), flush=True)
         if accuracy > best:
@@ -220,31 +308,55 @@ def main():
             break
 
     model.load_state_dict(best_state)
+    model.eval()
+    # 1 / N_k weights make the network over-predict rare classes (the paper's accuracy hardly sees
+    # it: a false positive barely moves a true-negative rate). Adding alpha log N_k to the logits
+    # undoes the weighting (alpha = 1: calibrated posteriors); alpha is chosen for mean IoU.
+    log_prior = np.log(np.maximum(counts, 1) / counts.sum())
+    alphas = {}
+    for alpha in (0.0, 0.25, 0.5, 0.75, 1.0):
+        cms, _ = evaluate(model, val, classes, loss_fn, alpha * log_prior)
+        alphas[alpha] = (mean_iou(cms["all"]), cms)
+        print(f"prior exponent {alpha}: mean IoU {alphas[alpha][0]:.4f}", flush=True)
+    alpha = max(alphas, key=lambda k: alphas[k][0])
+    model.prior.copy_(torch.tensor(alpha * log_prior, dtype=torch.float32)[None, :, None, None])
+    cms = alphas[alpha][1]
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    export_onnx(model, a.out, h, w)
-    best_entry = log[best_epoch]
+    export_onnx(model, a.out, ch, cw)
+    def summary(cm):
+        return dict(accuracy=float(np.mean([s["accuracy"] for s in scores(cm)])),
+                    iou={c: round(s["iou"], 4) for c, s in zip(classes, scores(cm))},
+                    pixel_accuracy=round(float(np.trace(cm) / max(cm.sum(), 1)), 4))
+
+    tests = {}
+    for folder in a.test:
+        tcms, _ = evaluate(model, [load(item, a.task, a.input_width) for item in folder_samples(folder)], classes,
+                           loss_fn, alpha * log_prior)
+        tests[os.path.basename(os.path.normpath(folder))] = summary(tcms["all"])
+        print(f"test {folder}: {tests[os.path.basename(os.path.normpath(folder))]}", flush=True)
+
     meta = dict(task=a.task, classes=classes, input="greyscale [0, 1], 1x1xHxW", stride=[sh, sw],
-                command=" ".join(sys.argv), seed=a.seed, best_epoch=best_epoch, validation=dict(
-                    accuracy=best_entry["accuracy"],
-                    iou={c: s["iou"] for c, s in best_entry["classes"].items()}),
+                input_width=a.input_width, command=" ".join(os.path.basename(v) if v == sys.argv[0] else v
+                                                            for v in sys.argv),
+                seed=a.seed, folds=a.folds, fold=a.fold % a.folds, best_epoch=best_epoch, epochs_run=len(log),
+                prior_exponent=alpha,
+                validation={k: summary(cm) for k, cm in cms.items()}, test=tests,
                 training_images=len(train), validation_images=len(val))
     with open(os.path.splitext(a.out)[0] + ".yaml", "w") as f:
         yaml.safe_dump(meta, f, sort_keys=False)
+    with open(os.path.splitext(a.out)[0] + ".log.json", "w") as f:
+        json.dump(log, f)
     if a.check:
+        # A validation image at the working width (so C++ does not resize it), the probabilities
+        # of the whole padded-and-cropped image, as the C++ Segmenter computes them.
         os.makedirs(a.check, exist_ok=True)
-        x = VX[:1]
-        with torch.no_grad():
-            y = model(x).numpy().astype(np.float32)
-        cv2.imwrite(os.path.join(a.check, "input.png"), (x[0, 0].numpy() * 255).round().astype(np.uint8))
-        # The exact input the network saw, and its output, as raw float32 with their shapes.
-        xq = torch.tensor(cv2.imread(os.path.join(a.check, "input.png"), cv2.IMREAD_GRAYSCALE) / 255.0,
-                          dtype=torch.float32)[None, None]
-        with torch.no_grad():
-            yq = model(xq).numpy().astype(np.float32)
-        yq.tofile(os.path.join(a.check, "output.f32"))
+        image = val[0][0]
+        cv2.imwrite(os.path.join(a.check, "input.png"), image)
+        y = torch.softmax(padded_logits(model, image) + model.prior[0], dim=0)[None].numpy().astype(np.float32)
+        y.tofile(os.path.join(a.check, "output.f32"))
         with open(os.path.join(a.check, "output.txt"), "w") as f:
-            f.write(" ".join(str(d) for d in yq.shape) + "\n")
-    print(f"best epoch {best_epoch}: accuracy {best:.4f}; wrote {a.out}", flush=True)
+            f.write(" ".join(str(d) for d in y.shape) + "\n")
+    print(f"best epoch {best_epoch}: accuracy {best:.4f}, prior exponent {alpha}; wrote {a.out}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,82 +1,43 @@
-// segmentation_eval: scores a segmentation model on a labelled folder: a capture dataset of the
-// synthetic world (index.yaml, left images and labels_left) or an AI4Mars folder (index.csv with
-// image and mask columns). Prints the confusion matrix, per-class IoU and pixel accuracy; writes
-// overlays with --overlays.
+// segmentation_eval: scores a segmentation model on a labelled folder (the formats of
+// segmentation::labelledFolder). Prints the confusion matrix, per-class IoU and pixel accuracy;
+// writes overlays with --overlays.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/segmentation/evaluation.h"
 #include "planetary_perception/segmentation/segmenter.h"
-#include "planetary_perception/world/capture_grid.h"
 
 namespace pp = planetary_perception;
 namespace seg = planetary_perception::segmentation;
 namespace fs = std::filesystem;
 
-namespace {
-
-struct Item {
-  std::string image, labels;
-};
-
-pp::Result<std::vector<Item>> ai4mars(const std::string& folder) {
-  std::ifstream in(folder + "/index.csv");
-  std::string line;
-  if (!std::getline(in, line) || line.find("image") == std::string::npos || line.find("mask") == std::string::npos)
-    return pp::Result<std::vector<Item>>::failure(folder + "/index.csv: expected a header with image and mask columns");
-  std::vector<Item> items;
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    std::string id, image, mask;
-    std::getline(s, id, ',');
-    std::getline(s, image, ',');
-    std::getline(s, mask, ',');
-    if (!mask.empty()) items.push_back({folder + "/" + image, folder + "/" + mask});
-  }
-  return pp::Result<std::vector<Item>>::success(items);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   std::string model, data, overlays;
-  int max_images = 0;
+  int max_images = 0, folds = 1, fold = 0;
   pp::CommandLine cli("segmentation_eval",
                       "Scores a segmentation model (ONNX + YAML) on a labelled folder: a capture dataset of the\n"
-                      "synthetic world (index.yaml) or AI4Mars (index.csv: bedrock and big rock = rock, soil and\n"
-                      "sand = sand). Prints the confusion matrix, per-class IoU and pixel accuracy.");
+                      "synthetic world (index.yaml), world_horizon_views (index.csv image,labels), AI4Mars\n"
+                      "(index.csv image,mask: bedrock and big rock = rock, soil and sand = sand) or a MarsScapes\n"
+                      "panorama (<name>_color.png: sky / terrain, cut into square tiles). Prints the confusion\n"
+                      "matrix, per-class IoU, pixel accuracy and time per image.");
   cli.option("model", model, "model .onnx", true);
   cli.option("data", data, "labelled folder", true);
   cli.option("overlays", overlays, "write prediction overlays here");
   cli.option("max-images", max_images, "score at most this many images (0: all)");
+  cli.option("folds", folds, "with --fold: score only one fold, as the training script splits a folder");
+  cli.option("fold", fold, "the fold to score (0 .. folds - 1)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   auto segmenter = seg::Segmenter::load(model);
   if (!segmenter) return fail(segmenter.error(), 2);
-  std::vector<Item> items;
-  seg::LabelFormat format;
-  if (fs::exists(data + "/index.yaml")) {
-    format = seg::LabelFormat::kWorld;
-    const auto ds = pp::world::loadCaptureDataset(data);
-    if (!ds) return fail(ds.error(), 2);
-    for (const auto& c : ds->captures)
-      if (!c.labels_left.empty()) items.push_back({ds->path(c.left), ds->path(c.labels_left)});
-  } else if (fs::exists(data + "/index.csv")) {
-    format = seg::LabelFormat::kAi4Mars;
-    auto list = ai4mars(data);
-    if (!list) return fail(list.error(), 2);
-    items = *list;
-  } else {
-    return fail(data + ": neither index.yaml (world) nor index.csv (AI4Mars)", 2);
-  }
-  if (items.empty()) return fail(data + ": no labelled images", 2);
+  auto listed = seg::labelledFolder(data, folds, fold);
+  if (!listed) return fail(listed.error(), 2);
+  std::vector<seg::LabelledImage> items = *listed;
   if (max_images > 0 && static_cast<int>(items.size()) > max_images) items.resize(max_images);
   if (!overlays.empty()) fs::create_directories(overlays);
 
@@ -84,16 +45,14 @@ int main(int argc, char** argv) {
   seg::Confusion confusion(static_cast<int>(classes.size()));
   double seconds = 0;
   for (std::size_t i = 0; i < items.size(); ++i) {
-    const cv::Mat image = cv::imread(items[i].image, cv::IMREAD_UNCHANGED);
-    cv::Mat labels = cv::imread(items[i].labels, cv::IMREAD_GRAYSCALE);
-    if (image.empty() || labels.empty()) return fail("cannot read " + items[i].image + " or " + items[i].labels, 1);
-    const auto truth = seg::groundTruth(labels, format, classes);
-    if (!truth) return fail(items[i].labels + ": " + truth.error(), 2);
+    const auto pair = seg::readLabelled(items[i], classes);
+    if (!pair) return fail(pair.error(), 2);
+    const cv::Mat& image = pair->image;
     const auto t0 = std::chrono::steady_clock::now();
     const auto out = segmenter.value().run(image);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!out) return fail(items[i].image + ": " + out.error(), 1);
-    confusion.add(*truth, out->labels);
+    confusion.add(pair->truth, out->labels);
     if (!overlays.empty())
       cv::imwrite(overlays + "/" + fs::path(items[i].image).stem().string() + "_" + std::to_string(i) + ".png",
                   seg::Segmenter::overlay(image, out->labels, 0.45));

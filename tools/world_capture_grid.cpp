@@ -12,10 +12,11 @@ int main(int argc, char** argv) {
   std::string out;
   int seed = 1;
   bool no_labels = false, no_depth = false, quiet = false;
-  pp::CommandLine cli("world_capture_grid",
-                      "Renders the capture grid of the tube-localization paper over synthetic depots: rock densities x\n"
-                      "distances x view angles x camera heights x lighting settings x rigs, stereo pairs looking at\n"
-                      "the tube, with labels, depth and ground-truth poses. The full grid is 1,040 stereo pairs.");
+  pp::CommandLine cli(
+      "world_capture_grid",
+      "Renders the capture grid of the tube-localization paper over synthetic depots: rock densities x\n"
+      "distances x view angles x camera heights x lighting settings x rigs, stereo pairs looking at\n"
+      "the tube, with labels, depth and ground-truth poses. The full grid is 1,040 stereo pairs.");
   cli.option("out", out, "output folder", true);
   cli.option("densities", cfg.densities, "rock densities: dense, sparse");
   cli.option("distances", cfg.distances_m, "distances from the tube [m]");

@@ -16,11 +16,12 @@ int main(int argc, char** argv) {
   std::string out, modality = "visible";
   int count = 10, seed = 1;
   double min_distance = 0.2, max_distance = 0.7;
-  pp::CommandLine cli("world_closeups",
-                      "Renders close-up rock-surface pairs: a context image from a mast camera 1.5 m away (colour, one\n"
-                      "sun) and a target image from an arm camera 0.2-0.7 m away (rotated, shifted, another sun or\n"
-                      "modality), with the similarity that maps context pixels to target pixels.\n"
-                      "Writes NNNN_context.png, NNNN_target.png, NNNN_affine.txt (2x3) and ground_truth.csv.");
+  pp::CommandLine cli(
+      "world_closeups",
+      "Renders close-up rock-surface pairs: a context image from a mast camera 1.5 m away (colour, one\n"
+      "sun) and a target image from an arm camera 0.2-0.7 m away (rotated, shifted, another sun or\n"
+      "modality), with the similarity that maps context pixels to target pixels.\n"
+      "Writes NNNN_context.png, NNNN_target.png, NNNN_affine.txt (2x3) and ground_truth.csv.");
   cli.option("out", out, "output folder", true);
   cli.option("count", count, "number of pairs");
   cli.option("seed", seed, "first seed");
@@ -30,8 +31,9 @@ int main(int argc, char** argv) {
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (count < 1 || seed < 0 || !(min_distance > 0.05 && max_distance >= min_distance) ||
       (modality != "visible" && modality != "albedo")) {
-    std::fprintf(stderr, "world_closeups: need --count >= 1, --seed >= 0, 0.05 < --min-distance <= --max-distance and "
-                         "--modality visible|albedo\n");
+    std::fprintf(stderr,
+                 "world_closeups: need --count >= 1, --seed >= 0, 0.05 < --min-distance <= --max-distance and "
+                 "--modality visible|albedo\n");
     return 2;
   }
   std::error_code ec;

@@ -28,9 +28,9 @@ int main(int argc, char** argv) {
   }
   pp::world::SceneConfig cfg;
   try {
-    auto chosen = scene_file.empty() ? pp::world::SceneConfig::preset(preset, static_cast<std::uint64_t>(seed))
-                                     : pp::Result<pp::world::SceneConfig>::success(
-                                           pp::world::SceneConfig::fromFile(scene_file));
+    auto chosen = scene_file.empty()
+                      ? pp::world::SceneConfig::preset(preset, static_cast<std::uint64_t>(seed))
+                      : pp::Result<pp::world::SceneConfig>::success(pp::world::SceneConfig::fromFile(scene_file));
     if (!chosen) throw pp::ConfigError(chosen.error());
     cfg = *chosen;
   } catch (const pp::ConfigError& e) {
@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
   const pp::world::Scene scene = pp::world::generateScene(cfg);
   const pp::world::Renderer renderer(scene);
   const pp::world::Dem dem = pp::world::groundTruthDem(renderer, cell);
-  for (const pp::Status& s : {pp::world::writeDemGeoTiff(dem, out + "/dem.tif"),
-                              pp::world::writeDemPointCloud(dem, out + "/terrain.pcd")})
+  for (const pp::Status& s :
+       {pp::world::writeDemGeoTiff(dem, out + "/dem.tif"), pp::world::writeDemPointCloud(dem, out + "/terrain.pcd")})
     if (!s) return cli.fail(s.error(), 1);
   std::ofstream(out + "/scene.yaml") << cfg.toYaml();
   std::printf("wrote %s/dem.tif (%d x %d cells of %.3f m), %s/terrain.pcd, %s/scene.yaml\n", out.c_str(),

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/cli.h"
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
   if (seed < 0 || !(scale > 0.01 && scale <= 2)) return fail("need --seed >= 0 and --scale in (0.01, 2]", 2);
   const auto spec = w::rigSpec(rig_name);
   if (!spec) return fail(spec.error(), 2);
-  auto lighting = sun.empty() ? w::Lighting::lab(light) : pp::Result<w::Lighting>::success(w::Lighting::sun(sun[0], sun[1]));
+  auto lighting =
+      sun.empty() ? w::Lighting::lab(light) : pp::Result<w::Lighting>::success(w::Lighting::sun(sun[0], sun[1]));
   if (!lighting) return fail(lighting.error(), 2);
   w::SceneConfig cfg;
   try {

@@ -44,7 +44,8 @@ class BagSink {
     if (first) {
       tf2_msgs::TFMessage statics;
       const pp::Pose T_left_right = pp::makePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(rig_.baseline(), 0, 0));
-      statics.transforms.push_back(glue::toTransformStamped(f.T_mast_left, "mast_link", fr::kFetchCameraLeftOptical, t));
+      statics.transforms.push_back(
+          glue::toTransformStamped(f.T_mast_left, "mast_link", fr::kFetchCameraLeftOptical, t));
       statics.transforms.push_back(
           glue::toTransformStamped(f.T_mast_left * T_left_right, "mast_link", fr::kFetchCameraRightOptical, t));
       // A connection header given to rosbag replaces the default one: it must name the type too.
@@ -68,7 +69,8 @@ class BagSink {
       h.frame_id = frames[c];
       h.seq = seq_;
       const cv::Mat& image = c == 0 ? pair.left.image : pair.right.image;
-      const std::string enc = image.channels() == 3 ? sensor_msgs::image_encodings::BGR8 : sensor_msgs::image_encodings::MONO8;
+      const std::string enc =
+          image.channels() == 3 ? sensor_msgs::image_encodings::BGR8 : sensor_msgs::image_encodings::MONO8;
       const std::string ns = std::string("/fetch_camera/") + sides[c];
       bag_.write(ns + "/image_rect", t, glue::toImageMsg(image, enc, h));
       bag_.write(ns + "/camera_info", t, glue::toCameraInfoMsg(info_[c], h));

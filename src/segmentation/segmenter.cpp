@@ -20,6 +20,8 @@ Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
     if (stride.size() != 2 || stride[0] < 1 || stride[1] < 1)
       return R::failure(meta_path + ": stride must be [h, w] >= 1");
     s.stride_ = cv::Size(stride[1], stride[0]);
+    if (meta["input_width"]) s.input_width_ = meta["input_width"].as<int>();
+    if (s.input_width_ < 0) return R::failure(meta_path + ": input_width must be >= 0 (0: the image's own width)");
   } catch (const YAML::Exception& e) {
     return R::failure(meta_path + ": cannot read the model's classes and stride (" + e.msg + ")");
   }
@@ -62,9 +64,16 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
     grey = image;
   else
     return R::failure("unsupported image type (mono8, bgr8 or 32FC1 expected)");
+  // The network sees objects at the scale it was trained on: resize to its working width.
+  const bool resize = input_width_ > 0 && input_width_ != grey.cols;
+  if (resize) {
+    const cv::Size working(input_width_,
+                           std::max(1, cvRound(grey.rows * static_cast<double>(input_width_) / grey.cols)));
+    cv::resize(grey, grey, working, 0, 0, working.width < image.cols ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
   // Pad to the stride: the network's output is as large as its input only on multiples of it.
-  const int pad_x = (stride_.width - image.cols % stride_.width) % stride_.width;
-  const int pad_y = (stride_.height - image.rows % stride_.height) % stride_.height;
+  const int pad_x = (stride_.width - grey.cols % stride_.width) % stride_.width;
+  const int pad_y = (stride_.height - grey.rows % stride_.height) % stride_.height;
   cv::Mat padded;
   cv::copyMakeBorder(grey, padded, 0, pad_y, 0, pad_x, cv::BORDER_REFLECT_101);
   cv::Mat out;
@@ -75,9 +84,16 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
     return R::failure(path_ + ": inference failed: " + e.what());
   }
   Output result;
-  const cv::Rect crop(0, 0, image.cols, image.rows);
-  for (int c = 0; c < out.size[1]; ++c)
-    result.probabilities.push_back(cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop).clone());
+  const cv::Rect crop(0, 0, grey.cols, grey.rows);
+  for (int c = 0; c < out.size[1]; ++c) {
+    cv::Mat p = cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop);
+    // Bilinear weights are the same for every class: the probabilities still sum to 1.
+    if (resize)
+      cv::resize(p, p, image.size(), 0, 0, cv::INTER_LINEAR);
+    else
+      p = p.clone();
+    result.probabilities.push_back(p);
+  }
   result.labels = cv::Mat::zeros(image.size(), CV_8UC1);
   cv::Mat best = result.probabilities[0].clone();
   for (std::size_t c = 1; c < result.probabilities.size(); ++c) {

@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "file_io.h"
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/config.h"
 #include "planetary_perception/common/pose_yaml.h"
@@ -33,21 +34,6 @@ std::string captureId(const std::string& density, double d, double a, double h, 
   std::snprintf(buf, sizeof buf, "%s_d%03ld_a%03ld_h%03ld_%s_%s", density.c_str(), std::lround(d * 100), std::lround(a),
                 std::lround(h * 100), light.c_str(), rig.c_str());
   return buf;
-}
-
-Status writeImage(const std::string& path, const cv::Mat& image) {
-  try {
-    if (!cv::imwrite(path, image)) return Status::failure(path + ": cannot write image");
-  } catch (const cv::Exception& e) {
-    return Status::failure(path + ": cannot write image: " + e.what());
-  }
-  return okStatus();
-}
-
-Status writeText(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  if (!out || !(out << text) || !out.flush()) return Status::failure(path + ": cannot write");
-  return okStatus();
 }
 
 }  // namespace

@@ -26,13 +26,15 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"demo_report", [](ConfigReader& r) { DemoReportConfig::fromConfig(r); }},
       {"depot_publisher", [](ConfigReader& r) { world::DepotPublisherConfig::fromConfig(r); }},
       {"segmentation", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
+      {"segmentation_sky", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
   };
   return m;
 }
 
 // Parameters that launch files set rather than the shipped YAML.
 const std::map<std::string, std::string> kLaunchParameters{{"depot_publisher", "dataset: /launch/sets/this"},
-                                                           {"segmentation", "model: /launch/sets/this.onnx"}};
+                                                           {"segmentation", "model: /launch/sets/this.onnx"},
+                                                           {"segmentation_sky", "model: /launch/sets/this.onnx"}};
 
 void loadFile(const fs::path& file, const std::string& loader) {
   ConfigReader r = ConfigReader::fromFile(file.string());

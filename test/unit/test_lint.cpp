@@ -34,7 +34,7 @@ TEST(Lint, CatkinLintStrictIsClean) {
 
 TEST(Lint, SourcesAreClangFormatted) {
   const CommandRun r = run("cd '" + kRoot +
-                           "' && find include src nodes test \\( -name '*.h' -o -name '*.cpp' \\)"
+                           "' && find include src nodes test tools bench \\( -name '*.h' -o -name '*.cpp' \\)"
                            " -print0 | xargs -0 clang-format --dry-run --Werror");
   EXPECT_EQ(r.status, 0) << "run 'make format':\n" << r.output.substr(0, 4000);
 }

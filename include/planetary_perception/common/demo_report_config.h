@@ -17,6 +17,12 @@ struct DemoReportConfig {
   };
   std::vector<FrameGroup> groups;
   std::vector<std::string> camera_info_topics;  ///< cameras whose calibration is printed
+  /// Label images (mono8 class indices) whose class fractions are printed, with the class names.
+  struct LabelTopic {
+    std::string topic;
+    std::vector<std::string> classes;
+  };
+  std::vector<LabelTopic> label_topics;
   double timeout_s = 10.0;                      ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
@@ -33,6 +39,13 @@ struct DemoReportConfig {
     }
     if (c.groups.empty()) r.fail("groups", "must list at least one group");
     r.read("camera_info_topics", c.camera_info_topics);
+    for (ConfigReader& l : r.list("label_topics")) {
+      LabelTopic t;
+      l.require("topic", t.topic, nonEmpty());
+      l.require("classes", t.classes);
+      if (t.classes.empty()) l.fail("classes", "must name at least one class");
+      c.label_topics.push_back(t);
+    }
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;
   }

@@ -1,6 +1,7 @@
 // Per-pixel classes from a trained network (scripts/train_segmentation.py), run with OpenCV's dnn
 // module: rock / sand / tube for depots (the tube-localization paper's FCN), sky / terrain for
-// skylines. A model is an ONNX file and a YAML beside it naming its classes and stride.
+// skylines. A model is an ONNX file and a YAML beside it naming its classes, stride and working
+// width.
 //
 // Not thread-safe: one Segmenter per thread (OpenCV's Net keeps state between forwards).
 #pragma once
@@ -27,8 +28,10 @@ class Segmenter {
     std::vector<cv::Mat> probabilities;  ///< one CV_32FC1 per class, summing to 1 per pixel
   };
 
-  /// Any size (padded by reflection to the network's stride, cropped back), mono8, bgr8 or
-  /// CV_32FC1 in [0, 1]. Fails on an empty image or another type.
+  /// Any size, mono8, bgr8 or CV_32FC1 in [0, 1]: resized to the model's working width (its
+  /// input_width, which keeps objects at the scale the network learnt), padded by reflection to
+  /// the network's stride, and the probabilities cropped and resized back to the image's size.
+  /// Fails on an empty image or another type.
   Result<Output> run(const cv::Mat& image);
 
   /// Pixels whose probability of class_index is at least threshold (0/255), without connected
@@ -42,12 +45,15 @@ class Segmenter {
   /// Index of a class by name, -1 if the model has none of that name.
   int classIndex(const std::string& name) const;
   cv::Size stride() const { return stride_; }
+  /// Width images are resized to before inference; 0: none.
+  int inputWidth() const { return input_width_; }
 
  private:
   Segmenter() = default;
   cv::dnn::Net net_;
   std::vector<std::string> classes_;
   cv::Size stride_{1, 1};  ///< width, height multiples the input needs
+  int input_width_ = 0;
   std::string path_;
 };
 

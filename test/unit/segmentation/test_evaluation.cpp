@@ -1,6 +1,9 @@
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "planetary_perception/segmentation/evaluation.h"
 
@@ -41,4 +44,68 @@ TEST(Evaluation, GroundTruthMapsSourcesToTheModelsClasses) {
   EXPECT_EQ(cv::norm(*mars, want3, cv::NORM_INF), 0.0);
   EXPECT_FALSE(groundTruth(ai4mars, LabelFormat::kAi4Mars, {"terrain", "sky"}).ok());
   EXPECT_FALSE(groundTruth(cv::Mat(), LabelFormat::kWorld, {"sand", "rock"}).ok());
+}
+
+namespace {
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+}  // namespace
+
+TEST(Evaluation, LabelledFoldersInEveryFormatAndTheirFolds) {
+  namespace fs = std::filesystem;
+  const std::string dir = ::testing::TempDir() + "/pp_labelled";
+  fs::remove_all(dir);
+  for (const char* sub : {"world", "csv", "ai4mars", "scapes", "none"}) fs::create_directories(dir + "/" + sub);
+  const cv::Mat grey(4, 6, CV_8UC1, cv::Scalar(100));
+  // A world capture dataset: two captures, one without labels.
+  cv::imwrite(dir + "/world/a.png", grey);
+  cv::imwrite(dir + "/world/a_labels.png", cv::Mat(4, 6, CV_8UC1, cv::Scalar(1)));
+  write(dir + "/world/index.yaml",
+        "captures:\n  - {left: a.png, labels_left: a_labels.png}\n  - {left: b.png}\n");
+  auto world = labelledFolder(dir + "/world");
+  ASSERT_TRUE(world.ok()) << world.error();
+  ASSERT_EQ(world->size(), 1u);
+  const auto pair = readLabelled(world->front(), {"sand", "rock", "tube"});
+  ASSERT_TRUE(pair.ok()) << pair.error();
+  EXPECT_EQ(cv::countNonZero(pair->truth == 1), 24);
+  // image,labels (world values) and image,mask (AI4Mars), with folds of 3.
+  std::string csv = "image,labels\n", ai = "id,image,mask\n";
+  for (int i = 0; i < 7; ++i) {
+    csv += "i" + std::to_string(i) + ".png,l" + std::to_string(i) + ".png\n";
+    ai += std::to_string(i) + ",i" + std::to_string(i) + ".jpg,m" + std::to_string(i) + ".png\n";
+  }
+  write(dir + "/csv/index.csv", csv);
+  write(dir + "/ai4mars/index.csv", ai);
+  const auto all = labelledFolder(dir + "/csv");
+  ASSERT_TRUE(all.ok()) << all.error();
+  EXPECT_EQ(all->size(), 7u);
+  EXPECT_EQ(all->at(0).format, LabelFormat::kWorld);
+  const auto fold1 = labelledFolder(dir + "/ai4mars", 3, 1);
+  ASSERT_TRUE(fold1.ok()) << fold1.error();
+  ASSERT_EQ(fold1->size(), 2u);  // items 1 and 4
+  EXPECT_EQ(fold1->at(1).image, dir + "/ai4mars/i4.jpg");
+  EXPECT_EQ(fold1->at(1).format, LabelFormat::kAi4Mars);
+  EXPECT_FALSE(labelledFolder(dir + "/csv", 3, 3).ok());
+  // MarsScapes: a 10x4 panorama, square tiles 4x4 at x = 0, 4 and 6; sky dark green, black unlabelled.
+  cv::Mat colours(4, 10, CV_8UC3, cv::Scalar(255, 0, 0));
+  colours.row(0).setTo(cv::Scalar(19, 56, 34));
+  colours.at<cv::Vec3b>(3, 9) = cv::Vec3b(0, 0, 0);
+  cv::imwrite(dir + "/scapes/p_color.png", colours);
+  cv::imwrite(dir + "/scapes/p.png", cv::Mat(4, 10, CV_8UC3, cv::Scalar(90, 90, 90)));
+  const auto tiles = labelledFolder(dir + "/scapes");
+  ASSERT_TRUE(tiles.ok()) << tiles.error();
+  ASSERT_EQ(tiles->size(), 3u);
+  EXPECT_EQ(tiles->at(2).tile, cv::Rect(6, 0, 4, 4));
+  const auto last = readLabelled(tiles->at(2), {"terrain", "sky"});
+  ASSERT_TRUE(last.ok()) << last.error();
+  EXPECT_EQ(last->image.size(), cv::Size(4, 4));
+  EXPECT_EQ(cv::countNonZero(last->truth == 1), 4);        // the sky row
+  EXPECT_EQ(cv::countNonZero(last->truth == kIgnore), 1);  // the black pixel
+  EXPECT_FALSE(readLabelled(tiles->at(0), {"sand", "rock"}).ok());
+  // No known index.
+  const auto none = labelledFolder(dir + "/none");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().find("index.yaml"), std::string::npos) << none.error();
+  fs::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "planetary_perception/segmentation/segmenter.h"
 
@@ -64,6 +65,28 @@ TEST(Segmenter, AnySizeAndColourGivesNormalisedProbabilities) {
   EXPECT_LE(max_label, 2.0);
   EXPECT_FALSE(seg.value().run(cv::Mat()).ok());
   EXPECT_FALSE(seg.value().run(cv::Mat(10, 10, CV_16UC1)).ok());
+}
+
+TEST(Segmenter, ResizesToItsWorkingWidthAndBack) {
+  auto seg = Segmenter::load(kModel);
+  ASSERT_TRUE(seg.ok()) << seg.error();
+  const cv::Mat input = cv::imread(kCheck + "/input.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_EQ(input.cols, seg->inputWidth()) << "the check image is at the model's working width";
+  auto native = seg.value().run(input);
+  ASSERT_TRUE(native.ok()) << native.error();
+  // Twice as large (a full-resolution camera): inference at the working width, probabilities
+  // brought back to the large image, close to the native ones upsampled.
+  cv::Mat big;
+  cv::resize(input, big, input.size() * 2, 0, 0, cv::INTER_LINEAR);
+  auto out = seg.value().run(big);
+  ASSERT_TRUE(out.ok()) << out.error();
+  ASSERT_EQ(out->labels.size(), big.size());
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(out->probabilities[k].size(), big.size());
+    cv::Mat expected;
+    cv::resize(native->probabilities[k], expected, big.size(), 0, 0, cv::INTER_LINEAR);
+    EXPECT_LT(cv::mean(cv::abs(out->probabilities[k] - expected))[0], 0.02) << "class " << k;
+  }
 }
 
 TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {

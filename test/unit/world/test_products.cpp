@@ -1,5 +1,5 @@
 // The world's other products: close-up pairs with their similarity, ground-truth DEM export,
-// sequence planning and the EuRoC layout.
+// sequence planning and the EuRoC layout, labelled horizon views.
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -12,6 +12,7 @@
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/world/closeup.h"
 #include "planetary_perception/world/export.h"
+#include "planetary_perception/world/horizon_views.h"
 #include "planetary_perception/world/rigs.h"
 #include "planetary_perception/world/sequence.h"
 
@@ -182,5 +183,42 @@ TEST(Sequence, EurocLayoutHasTheFramesAndTheirGroundTruth) {
   text << sensor.rdbuf();
   EXPECT_NE(text.str().find("camera_model: pinhole"), std::string::npos);
   EXPECT_NE(text.str().find("T_BS:"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(HorizonViews, SkyAboveTerrainInEveryViewAndAnIndexOfThem) {
+  const std::string dir = ::testing::TempDir() + "/pp_horizons";
+  fs::remove_all(dir);
+  HorizonViewsConfig cfg;
+  cfg.views = 4;
+  cfg.scenes = 1;
+  cfg.scale = 0.1;
+  cfg.min_pitch_deg = cfg.max_pitch_deg = 0;  // level cameras: the horizon crosses every image
+  cfg.progress = false;
+  const auto n = writeHorizonViews(cfg, dir);
+  ASSERT_TRUE(n.ok()) << n.error();
+  EXPECT_EQ(*n, 4);
+  std::ifstream index(dir + "/index.csv");
+  std::string line;
+  std::getline(index, line);
+  EXPECT_EQ(line, "image,labels");
+  int rows = 0;
+  while (std::getline(index, line)) {
+    ++rows;
+    const std::string image = line.substr(0, line.find(',')), labels = line.substr(line.find(',') + 1);
+    const cv::Mat l = cv::imread(dir + "/" + labels, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(l.empty()) << labels;
+    EXPECT_EQ(cv::imread(dir + "/" + image, cv::IMREAD_UNCHANGED).size(), l.size());
+    // Level camera: the top row is sky, the bottom row ground, and some of each.
+    EXPECT_GT(cv::countNonZero(l.row(0) == labels::kSky), l.cols * 9 / 10) << labels;
+    EXPECT_EQ(cv::countNonZero(l.row(l.rows - 1) == labels::kSky), 0) << labels;
+  }
+  EXPECT_EQ(rows, 4);
+  cfg.rigs = {"pinhole"};
+  EXPECT_FALSE(writeHorizonViews(cfg, dir).ok());
+  cfg.rigs = {"construction"};
+  cfg.min_pitch_deg = 5;
+  cfg.max_pitch_deg = -5;
+  EXPECT_NE(cfg.problem().find("pitch"), std::string::npos);
   fs::remove_all(dir);
 }
