@@ -31,6 +31,7 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core dnn features2d imgcodecs imgproc)
 find_package(PCL REQUIRED COMPONENTS common io)
+find_package(Ceres REQUIRED)
 find_package(GDAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
@@ -57,7 +58,8 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization
+    ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib_msgs
     cv_bridge
@@ -82,7 +84,7 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common segmentation world)
+set(PP_MODULES common segmentation tube_localization world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
@@ -104,6 +106,13 @@ add_library(${PROJECT_NAME}_segmentation
   src/segmentation/segmenter.cpp
 )
 target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} yaml-cpp)
+
+# Terrain-relative tube localization: circular stereo matching on rocks, relative pose.
+add_library(${PROJECT_NAME}_tube_localization
+  src/tube_localization/stereo_matching.cpp
+  src/tube_localization/stereo_motion.cpp
+)
+target_link_libraries(${PROJECT_NAME}_tube_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Ceres::ceres)
 
 # The synthetic planetary world: scenes, renderer, rigs, datasets.
 add_library(${PROJECT_NAME}_world
@@ -146,6 +155,8 @@ foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
+add_executable(tube_localization_eval tools/tube_localization_eval.cpp)
+target_link_libraries(tube_localization_eval ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(segmentation_eval tools/segmentation_eval.cpp)
 target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation)
 
@@ -163,11 +174,12 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_bench segmentation_eval world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_bench segmentation_eval tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation
+  ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -200,6 +212,9 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/world/test_scene.cpp
   )
   target_link_libraries(test_world ${PROJECT_NAME}_world gtest_main)
+
+  catkin_add_gtest(test_tube_localization test/unit/tube_localization/test_stereo_motion.cpp)
+  target_link_libraries(test_tube_localization ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world gtest_main)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
@@ -259,24 +274,6 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_depot_publisher_node)
   add_rostest(test/ros/depot_publisher.test ARGS dataset:=${PP_TEST_DEPOT} DEPENDENCIES test_depot_publisher_node)
 
-  # A segmentation model made by the training script: two Adam steps on the test depot.
-  set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
-  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
-    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube
-      --data ${PP_TEST_DEPOT} --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
-      --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
-    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
-      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
-    COMMENT "Training a tiny segmentation model (the training script for two steps)")
-  add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx)
-  catkin_add_gtest(test_segmentation
-    test/unit/segmentation/test_evaluation.cpp
-    test/unit/segmentation/test_segmenter.cpp
-  )
-  target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
-  target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
-  add_dependencies(test_segmentation pp_test_model)
-
   # The shipped models against their recorded scores, on slices of their synthetic test sets (same
   # generators and seeds as in models/README.md) and on the real data in ../shared/data.
   set(PP_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
@@ -291,6 +288,32 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Rendering a slice of the unseen test horizons")
   add_custom_target(pp_test_slices DEPENDS ${PP_TEST_DATA}/depot_unseen/index.yaml
     ${PP_TEST_DATA}/horizons_unseen/index.csv)
+  # A segmentation model made by the training script: two Adam steps on the test depot.
+  set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
+  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
+    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube
+      --data ${PP_TEST_DEPOT} --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
+      --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
+    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
+      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
+    COMMENT "Training a tiny segmentation model (the training script for two steps)")
+  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny_sky.onnx
+    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task sky_terrain
+      --data ${CMAKE_BINARY_DIR}/test_data/horizons_unseen --folds 3 --input-width 160 --crop 128x96 --epochs 1
+      --max-steps 2 --threads 1 --out ${PP_TEST_MODEL}/tiny_sky.onnx > ${PP_TEST_MODEL}_sky.log 2>&1
+    DEPENDS ${CMAKE_BINARY_DIR}/test_data/horizons_unseen/index.csv ${PP_SOURCE_DIR}/scripts/train_segmentation.py
+      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
+    COMMENT "Training a tiny sky / terrain model (the training script for two steps)")
+  add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx ${PP_TEST_MODEL}/tiny_sky.onnx)
+  catkin_add_gtest(test_segmentation
+    test/unit/segmentation/test_evaluation.cpp
+    test/unit/segmentation/test_segmenter.cpp
+  )
+  target_link_libraries(test_segmentation ${PROJECT_NAME}_segmentation gtest_main)
+  target_compile_definitions(test_segmentation PRIVATE PP_TEST_MODEL_DIR="${PP_TEST_MODEL}")
+  add_dependencies(test_segmentation pp_test_model)
+
+  # The shipped models against their recorded scores (see the slices above).
   catkin_add_gtest(test_shipped_models test/unit/segmentation/test_shipped_models.cpp)
   target_link_libraries(test_shipped_models ${PROJECT_NAME}_segmentation gtest_main)
   target_compile_definitions(test_shipped_models PRIVATE PP_MODELS_DIR="${PP_SOURCE_DIR}/models"

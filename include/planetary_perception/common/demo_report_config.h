@@ -23,7 +23,7 @@ struct DemoReportConfig {
     std::vector<std::string> classes;
   };
   std::vector<LabelTopic> label_topics;
-  double timeout_s = 10.0;                      ///< wait for each item at most this long [s]
+  double timeout_s = 10.0;  ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
     DemoReportConfig c;

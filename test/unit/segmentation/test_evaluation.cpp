@@ -61,8 +61,7 @@ TEST(Evaluation, LabelledFoldersInEveryFormatAndTheirFolds) {
   // A world capture dataset: two captures, one without labels.
   cv::imwrite(dir + "/world/a.png", grey);
   cv::imwrite(dir + "/world/a_labels.png", cv::Mat(4, 6, CV_8UC1, cv::Scalar(1)));
-  write(dir + "/world/index.yaml",
-        "captures:\n  - {left: a.png, labels_left: a_labels.png}\n  - {left: b.png}\n");
+  write(dir + "/world/index.yaml", "captures:\n  - {left: a.png, labels_left: a_labels.png}\n  - {left: b.png}\n");
   auto world = labelledFolder(dir + "/world");
   ASSERT_TRUE(world.ok()) << world.error();
   ASSERT_EQ(world->size(), 1u);

@@ -1,5 +1,5 @@
-// The segmentation library on a model the training script made for the test (two optimiser
-// steps on the test depot): OpenCV's dnn gives the network's own output, any image size works,
+// The segmentation library on models the training script made for the test (two optimiser
+// steps on the test depot, and on test horizons): OpenCV's dnn gives the network's own output, any image size works,
 // masks and blob removal do what they say, bad models are refused naming the file.
 #include <filesystem>
 #include <fstream>
@@ -87,6 +87,24 @@ TEST(Segmenter, ResizesToItsWorkingWidthAndBack) {
     cv::resize(native->probabilities[k], expected, big.size(), 0, 0, cv::INTER_LINEAR);
     EXPECT_LT(cv::mean(cv::abs(out->probabilities[k] - expected))[0], 0.02) << "class " << k;
   }
+}
+
+TEST(Segmenter, RunsTheSkyTerrainNetworkTheScriptTrains) {
+  auto seg = Segmenter::load(std::string(PP_TEST_MODEL_DIR) + "/tiny_sky.onnx");
+  ASSERT_TRUE(seg.ok()) << seg.error();
+  EXPECT_EQ(seg->classes(), (std::vector<std::string>{"terrain", "sky"}));
+  EXPECT_EQ(seg->stride(), cv::Size(32, 32));
+  EXPECT_EQ(seg->inputWidth(), 160);
+  cv::Mat image(366, 484, CV_8UC1);
+  cv::randu(image, 0, 255);
+  auto out = seg.value().run(image);
+  ASSERT_TRUE(out.ok()) << out.error();
+  ASSERT_EQ(out->probabilities.size(), 2u);
+  EXPECT_EQ(out->probabilities[1].size(), image.size());
+  double lo, hi;
+  cv::minMaxLoc(out->probabilities[0] + out->probabilities[1], &lo, &hi);
+  EXPECT_NEAR(lo, 1.0, 1e-4);
+  EXPECT_NEAR(hi, 1.0, 1e-4);
 }
 
 TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {

@@ -36,8 +36,8 @@ Confusion score(Segmenter& seg, const std::vector<LabelledImage>& items) {
 }
 
 /// Every class of `recorded` (a map class -> IoU) reached within tolerance.
-void expectScores(Segmenter& seg, const std::vector<LabelledImage>& items, const YAML::Node& recorded,
-                  double tolerance, const std::string& what) {
+void expectScores(Segmenter& seg, const std::vector<LabelledImage>& items, const YAML::Node& recorded, double tolerance,
+                  const std::string& what) {
   ASSERT_TRUE(recorded.IsMap()) << what << ": no recorded IoU";
   const Confusion c = score(seg, items);
   for (std::size_t k = 0; k < seg.classes().size(); ++k) {

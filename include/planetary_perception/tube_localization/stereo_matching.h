@@ -1,0 +1,54 @@
+// Features of a rectified stereo pair on rock pixels, and the four-way "circular" matching of the
+// tube-localization paper (Eq. 6) between two pairs i and j:
+//
+//     I_i^L <-> I_i^R
+//       |         |        a match is kept only when following the circle from a feature of
+//     I_j^L <-> I_j^R      I_i^L leads back to the same feature
+//
+// Left-right matches must lie within `max_row_diff_px` rows (the epipolar constraint of rectified
+// pairs) with a positive disparity; every leg is a mutual nearest neighbour passing Lowe's ratio
+// test. Deterministic: no randomness, brute-force L2 matching.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+namespace planetary_perception::tube_localization {
+
+struct FeatureOptions {
+  int max_features = 4000;           ///< per image, strongest first (0: all)
+  double contrast_threshold = 0.02;  ///< SIFT's (OpenCV's default 0.04 finds few on rocks at 612 px)
+  int mask_erode_px = 2;             ///< shrink the rock mask so that no descriptor straddles sand
+};
+
+/// Keypoints and SIFT descriptors of one image, on the non-zero pixels of mask (empty: all).
+struct ImageFeatures {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  ///< CV_32F, one row per keypoint
+};
+
+struct StereoFeatures {
+  ImageFeatures left, right;
+};
+
+/// mono8 or bgr8 images; masks mono8 (non-zero = usable, e.g. rock) or empty.
+StereoFeatures detectStereoFeatures(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask_left,
+                                    const cv::Mat& mask_right, const FeatureOptions& options = {});
+
+struct MatchOptions {
+  double ratio = 0.8;            ///< Lowe's ratio test on every leg
+  double max_row_diff_px = 1.0;  ///< left-right rows (the paper: 1 px)
+  double min_disparity_px = 0.5;
+};
+
+/// Indices of one feature in each of the four images.
+struct CircularMatch {
+  int left_i, right_i, left_j, right_j;
+};
+
+std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const StereoFeatures& j,
+                                           const MatchOptions& options = {});
+
+}  // namespace planetary_perception::tube_localization

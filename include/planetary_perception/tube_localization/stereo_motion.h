@@ -1,0 +1,43 @@
+// The relative pose of two rectified stereo pairs from their circular matches (the
+// tube-localization paper, Section 6): each match triangulated in both pairs; RANSAC over minimal
+// sets of three matches (a rigid fit of the two triangulations), scored by reprojecting pair i's
+// points into pair j's two images and pair j's into pair i's (libviso2 scores one direction); then
+// Ceres on the reprojection error of all inliers in the four images, with a 6-DoF covariance.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "planetary_perception/common/camera_model.h"
+#include "planetary_perception/common/result.h"
+#include "planetary_perception/common/se3.h"
+#include "planetary_perception/tube_localization/stereo_matching.h"
+
+namespace planetary_perception::tube_localization {
+
+struct MotionOptions {
+  int ransac_iterations = 20000;  ///< the paper's; the loop stops early once `confidence` is reached
+  double confidence = 0.9999;     ///< probability of having drawn one all-inlier minimal set
+  double inlier_px = 2.0;         ///< reprojection error of an inlier in every image it is projected into
+  int min_matches = 6;            ///< the paper's: fewer circular matches is a failure
+  double huber_px = 1.0;          ///< robust loss of the refinement (0: plain least squares)
+  std::uint64_t seed = 1;         ///< RANSAC's sampling (results are deterministic given it)
+};
+
+struct MotionResult {
+  Pose T_i_j;           ///< pair j's left optical frame in pair i's (maps points from j into i)
+  Matrix6d covariance;  ///< of (rotation vector, translation) of T_i_j, from Ceres [rad, m]
+  int matches = 0;      ///< circular matches
+  int inliers = 0;
+  double rms_px = 0;   ///< reprojection RMS of the inliers after refinement
+  int iterations = 0;  ///< RANSAC iterations run
+};
+
+/// Fails with the reason: too few matches, too few that triangulate, no consensus, or a
+/// refinement that did not converge.
+Result<MotionResult> estimateMotion(const StereoCamera& camera_i, const StereoFeatures& features_i,
+                                    const StereoCamera& camera_j, const StereoFeatures& features_j,
+                                    const std::vector<CircularMatch>& matches, const MotionOptions& options = {});
+
+}  // namespace planetary_perception::tube_localization
