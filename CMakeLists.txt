@@ -109,10 +109,13 @@ target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common
 
 # Terrain-relative tube localization: circular stereo matching on rocks, relative pose.
 add_library(${PROJECT_NAME}_tube_localization
+  src/tube_localization/depot_map.cpp
+  src/tube_localization/localizer.cpp
   src/tube_localization/stereo_matching.cpp
   src/tube_localization/stereo_motion.cpp
 )
-target_link_libraries(${PROJECT_NAME}_tube_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Ceres::ceres)
+target_link_libraries(${PROJECT_NAME}_tube_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Ceres::ceres
+  yaml-cpp)
 
 # The synthetic planetary world: scenes, renderer, rigs, datasets.
 add_library(${PROJECT_NAME}_world
@@ -155,8 +158,10 @@ foreach(tool ${PP_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world)
 endforeach()
-add_executable(tube_localization_eval tools/tube_localization_eval.cpp)
-target_link_libraries(tube_localization_eval ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
+foreach(tool depot_map_build tube_localization_eval)
+  add_executable(${tool} tools/${tool}.cpp)
+  target_link_libraries(${tool} ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
+endforeach()
 add_executable(segmentation_eval tools/segmentation_eval.cpp)
 target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation)
 
@@ -174,7 +179,7 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} segmentation_bench segmentation_eval tube_localization_eval world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -213,7 +218,8 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_world ${PROJECT_NAME}_world gtest_main)
 
-  catkin_add_gtest(test_tube_localization test/unit/tube_localization/test_stereo_motion.cpp)
+  catkin_add_gtest(test_tube_localization test/unit/tube_localization/test_localizer.cpp
+    test/unit/tube_localization/test_stereo_motion.cpp)
   target_link_libraries(test_tube_localization ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world gtest_main)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.

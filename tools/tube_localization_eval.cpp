@@ -30,6 +30,12 @@ int main(int argc, char** argv) {
   cli.option("reference", reference, "id of the reference capture (default: all ordered pairs of a scene)");
   cli.option("csv", csv, "write one line per pair here");
   cli.option("jobs", jobs, "parallel threads");
+  tl::FeatureOptions fo;
+  tl::MatchOptions mo;
+  tl::MotionOptions so;
+  cli.option("contrast", fo.contrast_threshold, "SIFT contrast threshold");
+  cli.option("ratio", mo.ratio, "Lowe's ratio on every matching leg");
+  cli.option("inlier-px", so.inlier_px, "RANSAC inlier threshold [px]");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
   const auto ds = pp::world::loadCaptureDataset(data);
@@ -45,7 +51,7 @@ int main(int argc, char** argv) {
     const cv::Mat lr = cv::imread(ds->path(caps[k].labels_right), cv::IMREAD_GRAYSCALE);
     if (l.empty() || r.empty() || ll.empty() || lr.empty())
       return cli.fail(caps[k].id + ": cannot read its images and labels", 1);
-    features[k] = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock);
+    features[k] = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock, fo);
   }
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < caps.size(); ++i)
@@ -72,9 +78,9 @@ int main(int argc, char** argv) {
       const auto cam_i = pp::StereoCamera::fromCameraInfo(ci.left, ci.right);
       const auto cam_j = pp::StereoCamera::fromCameraInfo(cj.left, cj.right);
       Row& row = rows[p];
-      const auto matches = tl::circularMatches(features[i], features[j]);
+      const auto matches = tl::circularMatches(features[i], features[j], mo);
       row.matches = static_cast<int>(matches.size());
-      const auto m = tl::estimateMotion(*cam_i, features[i], *cam_j, features[j], matches);
+      const auto m = tl::estimateMotion(*cam_i, features[i], *cam_j, features[j], matches, so);
       if (m) {
         const auto& scene = ds->scenes.at(caps[i].density);
         const auto e = pp::tubeErrorFromEstimate(caps[i].T_map_cam, caps[j].T_map_cam, m->T_i_j, scene.T_map_tube);
