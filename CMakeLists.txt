@@ -14,8 +14,10 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS
   actionlib_msgs
   cv_bridge
+  diagnostic_updater
   geometry_msgs
   image_transport
+  message_filters
   message_generation
   pcl_conversions
   rosbag
@@ -144,13 +146,14 @@ target_link_libraries(${PROJECT_NAME}_ros PUBLIC
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # ---- nodes ---------------------------------------------------------------------------------------
-set(PP_NODES demo_report depot_publisher rover_frames segmentation)
+set(PP_NODES demo_report depot_publisher rover_frames segmentation tube_localization)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
 target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
 target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
+target_link_libraries(tube_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
 set(PP_TOOLS world_capture_grid world_closeups world_export world_horizon_views world_render)
@@ -279,6 +282,27 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_depot_publisher_node depot_publisher pp_test_depot)
   add_dependencies(tests test_depot_publisher_node)
   add_rostest(test/ros/depot_publisher.test ARGS dataset:=${PP_TEST_DEPOT} DEPENDENCIES test_depot_publisher_node)
+
+  # A dense capture set at half resolution and its depot map (references at 70 and 90 degrees).
+  set(PP_TEST_TUBE_DEPOT ${CMAKE_BINARY_DIR}/test_data/tube_depot)
+  add_custom_command(OUTPUT ${PP_TEST_TUBE_DEPOT}/depot_map/depot_map.yaml
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${PP_TEST_TUBE_DEPOT}
+    COMMAND world_capture_grid --out ${PP_TEST_TUBE_DEPOT}/captures --densities dense --distances 1
+      --angles 70,80,90 --heights 1.6 --lights all --rigs grasshopper --scale 0.5 --no-depth --quiet
+    COMMAND depot_map_build --data ${PP_TEST_TUBE_DEPOT}/captures --out ${PP_TEST_TUBE_DEPOT}/depot_map
+      --angles 70,90 > /dev/null
+    DEPENDS world_capture_grid depot_map_build
+    COMMENT "Rendering the tube localization test depot and its depot map")
+  add_custom_target(pp_test_tube_depot DEPENDS ${PP_TEST_TUBE_DEPOT}/depot_map/depot_map.yaml)
+  add_executable(test_tube_localization_node EXCLUDE_FROM_ALL test/ros/test_tube_localization.cpp)
+  target_link_libraries(test_tube_localization_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
+    ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
+  target_compile_definitions(test_tube_localization_node PRIVATE
+    TUBE_LOCALIZATION_BIN="$<TARGET_FILE:tube_localization>")
+  add_dependencies(test_tube_localization_node tube_localization pp_test_tube_depot)
+  add_dependencies(tests test_tube_localization_node)
+  add_rostest(test/ros/tube_localization.test DEPENDENCIES test_tube_localization_node
+    ARGS dataset:=${PP_TEST_TUBE_DEPOT}/captures depot_map:=${PP_TEST_TUBE_DEPOT}/depot_map)
 
   # The shipped models against their recorded scores, on slices of their synthetic test sets (same
   # generators and seeds as in models/README.md) and on the real data in ../shared/data.

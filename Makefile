@@ -43,7 +43,7 @@ test: build
 	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log \
 	  --expected $$($(MAKE) -s -C $(WS)/build/$(PKG) help | grep -cE '_run_tests_$(PKG)_(gtest|rostest)_')
 
-DEMO_DATA := $(ROOT)/data/demo_depot/index.yaml
+DEMO_DATA := $(ROOT)/data/demo_depot_map/depot_map.yaml
 $(DEMO_DATA):
 	bash $(ROOT)/scripts/make_demo_data.sh $(WS)/devel/lib/$(PKG) $(ROOT)/data
 

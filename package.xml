@@ -26,6 +26,8 @@
   <depend>tf2_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>cv_bridge</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>message_filters</depend>
   <depend>image_transport</depend>
   <depend>pcl_conversions</depend>
 

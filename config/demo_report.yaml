@@ -22,3 +22,6 @@ label_topics:
   - topic: fetch_camera/left/segmentation/labels
     classes: [sand, rock, tube]
 timeout_s: 15.0
+tube_topics:
+  - topic: tube_localization/result
+    ground_truth_frame: fetch_camera_ground_truth

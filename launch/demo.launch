@@ -3,7 +3,9 @@
        headless:=true (make demo) runs without rviz. -->
   <arg name="headless" default="false"/>
   <arg name="dataset" default="$(find planetary_perception)/data/demo_depot"/>
-  <include file="$(find planetary_perception)/launch/pipeline.launch"/>
+  <include file="$(find planetary_perception)/launch/pipeline.launch">
+    <arg name="publish_map_frames" value="false"/>
+  </include>
   <include file="$(find planetary_perception)/launch/depot_publisher.launch">
     <arg name="dataset" value="$(arg dataset)"/>
   </include>

@@ -1,6 +1,7 @@
 // demo_report: waits for what the suite publishes and prints it for `make demo`, then exits.
 // Its last line is "demo: OK" when everything it was told to expect arrived, else "demo: FAILED".
 // Each node adds its results here.
+#include <cmath>
 #include <cstdio>
 
 #include <ros/ros.h>
@@ -9,8 +10,11 @@
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "planetary_perception/TubeLocalization.h"
 #include "planetary_perception/common/demo_report_config.h"
+#include "planetary_perception/common/frames.h"
 #include "planetary_perception/common/se3.h"
+#include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
 
@@ -76,6 +80,39 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < labels.classes.size(); ++k)
         std::printf(" %s %.1f %%", labels.classes[k].c_str(), 100.0 * counts[k] / image->data.size());
       std::printf("\n");
+    }
+    for (const auto& tubes : cfg.tube_topics) {
+      // The first result may come from a pair published before tf was complete: wait for a success.
+      planetary_perception::TubeLocalizationConstPtr result;
+      const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(2 * cfg.timeout_s);
+      while (ros::ok() && ros::WallTime::now() < until && !(result && result->status == result->SUCCESS))
+        result = ros::topic::waitForMessage<planetary_perception::TubeLocalization>(tubes.topic, nh,
+                                                                                    ros::Duration(cfg.timeout_s));
+      const std::string name = nh.resolveName(tubes.topic);
+      if (!result || result->status != result->SUCCESS) {
+        std::printf("\n%s: MISSING (no successful localization within %.0f s%s%s)\n", name.c_str(), 2 * cfg.timeout_s,
+                    result ? "; last: " : "", result ? result->message.c_str() : "");
+        ++missing;
+        continue;
+      }
+      std::printf("\n%s: %s (%.2f s)\n  tubes in %s: x y z [m], estimate against ground truth\n", name.c_str(),
+                  result->message.c_str(), result->processing_time_s, result->header.frame_id.c_str());
+      for (const auto& tube : result->tubes) {
+        const Eigen::Vector3d t = pp::glue::toPose(tube.pose.pose).translation();
+        const double sigma = std::sqrt(tube.pose.covariance[0] + tube.pose.covariance[7] + tube.pose.covariance[14]);
+        auto truth = pp::glue::lookupTransform(buffer, tubes.ground_truth_frame, pp::frames::tube(tube.id),
+                                               ros::Time(0), ros::Duration(cfg.timeout_s));
+        if (!truth) {
+          std::printf("  %-10s %7.4f %7.4f %7.4f   ground truth MISSING: %s\n", pp::frames::tube(tube.id).c_str(),
+                      t.x(), t.y(), t.z(), truth.error().c_str());
+          ++missing;
+          continue;
+        }
+        const Eigen::Vector3d g = truth->translation();
+        std::printf("  %-10s %7.4f %7.4f %7.4f   truth %7.4f %7.4f %7.4f   error %.1f mm (1-sigma %.1f mm)\n",
+                    pp::frames::tube(tube.id).c_str(), t.x(), t.y(), t.z(), g.x(), g.y(), g.z(), 1e3 * (t - g).norm(),
+                    1e3 * sigma);
+      }
     }
     std::printf("\n");
     if (missing == 0)

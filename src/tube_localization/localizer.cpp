@@ -78,7 +78,7 @@ Result<Localizer> Localizer::create(DepotMap map, const LocalizerOptions& option
   for (const DepotReference& ref : map.references) {
     auto camera = StereoCamera::fromCameraInfo(ref.info_left, ref.info_right);
     if (!camera) return R::failure("reference " + ref.id + ": " + camera.error());
-    auto f = referenceFeatures(map, ref, options.features);
+    auto f = tube_localization::referenceFeatures(map, ref, options.features);
     if (!f) return R::failure("reference " + ref.id + ": " + f.error());
     if (notes && !f->note.empty()) notes->push_back("reference " + ref.id + ": " + f->note);
     l.cameras_.push_back(*camera);
@@ -110,32 +110,44 @@ std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera
   if (!m) return std::nullopt;
   Localization loc;
   loc.reference = k;
+  loc.matches = matches;
   loc.motion = *m;
   loc.T_map_cam = ref.T_map_cam * m->T_i_j;
   for (const DepotTube& tube : map_.tubes) loc.tubes.push_back(tubeInCamera(*m, ref.T_map_cam, tube));
   return loc;
 }
 
-Result<Localization> Localizer::localize(const StereoCamera& camera, const StereoObservation& obs,
-                                         const std::optional<Pose>& prior) const {
-  using R = Result<Localization>;
-  if (obs.left.empty() || obs.right.empty()) return R::failure("empty image");
+std::string Localizer::problemWith(const StereoCamera& camera, const StereoObservation& obs) const {
+  if (obs.left.empty() || obs.right.empty()) return "empty image";
   if (obs.left.size() != obs.right.size())
-    return R::failure("left and right images differ in size (" + std::to_string(obs.left.cols) + "x" +
-                      std::to_string(obs.left.rows) + " and " + std::to_string(obs.right.cols) + "x" +
-                      std::to_string(obs.right.rows) + ")");
+    return ("left and right images differ in size (" + std::to_string(obs.left.cols) + "x" +
+            std::to_string(obs.left.rows) + " and " + std::to_string(obs.right.cols) + "x" +
+            std::to_string(obs.right.rows) + ")");
   if (obs.left.cols != camera.left().width() || obs.left.rows != camera.left().height())
-    return R::failure("the images are " + std::to_string(obs.left.cols) + "x" + std::to_string(obs.left.rows) +
-                      " but the camera is " + std::to_string(camera.left().width()) + "x" +
-                      std::to_string(camera.left().height()));
+    return ("the images are " + std::to_string(obs.left.cols) + "x" + std::to_string(obs.left.rows) +
+            " but the camera is " + std::to_string(camera.left().width()) + "x" +
+            std::to_string(camera.left().height()));
   for (const cv::Mat* m : {&obs.mask_left, &obs.mask_right})
     if (!m->empty() && (m->size() != obs.left.size() || m->type() != CV_8UC1))
-      return R::failure("a rock mask is not a mono8 image of the images' size");
+      return "a rock mask is not a mono8 image of the images' size";
+  return {};
+}
+
+Result<Localization> Localizer::localize(const StereoCamera& camera, const StereoObservation& obs,
+                                         const std::optional<Pose>& prior,
+                                         const std::optional<std::size_t>& reference) const {
+  using R = Result<Localization>;
+  if (reference && *reference >= map_.references.size())
+    return R::failure("reference " + std::to_string(*reference) + " does not exist (the map has " +
+                      std::to_string(map_.references.size()) + ")");
+  if (const std::string p = problemWith(camera, obs); !p.empty()) return R::failure(p);
   const StereoFeatures f = detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right, options_.features);
 
   std::vector<Attempt> attempts;
   std::optional<Localization> best;
-  if (prior) {
+  if (reference) {
+    best = attempt(*reference, camera, f, attempts);
+  } else if (prior) {
     best = attempt(nearestReference(*prior), camera, f, attempts);
   } else {
     for (std::size_t k = 0; k < map_.references.size(); ++k) {
@@ -147,7 +159,7 @@ Result<Localization> Localizer::localize(const StereoCamera& camera, const Stere
   }
   // Iterative mode: the reference nearest to the estimate, when it is another one, gives the
   // shorter baseline and the better estimate; keep the first when it fails.
-  if (best && options_.iterative) {
+  if (best && options_.iterative && !reference) {
     const std::size_t nearest = nearestReference(best->T_map_cam);
     const bool tried = std::any_of(attempts.begin(), attempts.end(),
                                    [&](const Attempt& a) { return a.reference == map_.references[nearest].id; });
@@ -160,6 +172,7 @@ Result<Localization> Localizer::localize(const StereoCamera& camera, const Stere
     return R::failure(why);
   }
   best->attempts = std::move(attempts);
+  best->fetch_features = f;
   return R::success(std::move(*best));
 }
 

@@ -15,6 +15,7 @@ namespace {
 struct Observation {
   Eigen::Vector3d X_i, X_j;        ///< triangulated in each pair's left optical frame
   Eigen::Vector2d li, ri, lj, rj;  ///< pixels in the four images
+  int match = 0;                   ///< index into the circular matches
 };
 
 Eigen::Vector2d px(const cv::KeyPoint& k) { return {k.pt.x, k.pt.y}; }
@@ -74,6 +75,12 @@ struct Reprojection {
 
 }  // namespace
 
+MotionFailure motionFailureOf(const std::string& error) {
+  if (error.find("refinement failed") != std::string::npos) return MotionFailure::kNotConverged;
+  if (error.find("no consensus") != std::string::npos) return MotionFailure::kNoConsensus;
+  return MotionFailure::kTooFewMatches;
+}
+
 Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures& fi, const StereoCamera& cj,
                                     const StereoFeatures& fj, const std::vector<CircularMatch>& matches,
                                     const MotionOptions& o) {
@@ -84,13 +91,15 @@ Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures
     return R::failure(std::to_string(result.matches) + " circular matches, fewer than the " +
                       std::to_string(o.min_matches) + " needed");
   std::vector<Observation> obs;
-  for (const CircularMatch& m : matches) {
+  for (std::size_t k = 0; k < matches.size(); ++k) {
+    const CircularMatch& m = matches[k];
     Observation ob{{},
                    {},
                    px(fi.left.keypoints[m.left_i]),
                    px(fi.right.keypoints[m.right_i]),
                    px(fj.left.keypoints[m.left_j]),
-                   px(fj.right.keypoints[m.right_j])};
+                   px(fj.right.keypoints[m.right_j]),
+                   static_cast<int>(k)};
     const auto X_i = ci.triangulate(ob.li, ob.li.x() - ob.ri.x());
     const auto X_j = cj.triangulate(ob.lj, ob.lj.x() - ob.rj.x());
     if (!X_i || !X_j) continue;
@@ -173,6 +182,7 @@ Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures
     count += 4;
   }
   result.inliers = static_cast<int>(in.size());
+  for (const Observation* ob : in) result.inlier_matches.push_back(ob->match);
   result.rms_px = count ? std::sqrt(sq / count) : 0.0;
 
   ceres::Covariance::Options co;
@@ -191,6 +201,8 @@ Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures
         result.covariance(3 + a, b) = rt[3 * b + a];
         result.covariance(3 + a, 3 + b) = tt[3 * a + b];
       }
+    // Ceres assumes unit pixel noise: scale by the residual variance of the fit.
+    if (count > 6) result.covariance *= sq / (count - 6);
   }
   return R::success(result);
 }

@@ -23,6 +23,13 @@ struct DemoReportConfig {
     std::vector<std::string> classes;
   };
   std::vector<LabelTopic> label_topics;
+  /// TubeLocalization results: each tube printed beside the truth, the pose of its tf frame in
+  /// ground_truth_frame (where the Fetch camera really is).
+  struct TubeTopic {
+    std::string topic;
+    std::string ground_truth_frame;
+  };
+  std::vector<TubeTopic> tube_topics;
   double timeout_s = 10.0;  ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
@@ -45,6 +52,12 @@ struct DemoReportConfig {
       l.require("classes", t.classes);
       if (t.classes.empty()) l.fail("classes", "must name at least one class");
       c.label_topics.push_back(t);
+    }
+    for (ConfigReader& t : r.list("tube_topics")) {
+      TubeTopic topic;
+      t.require("topic", topic.topic, nonEmpty());
+      t.require("ground_truth_frame", topic.ground_truth_frame, frameId());
+      c.tube_topics.push_back(topic);
     }
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;

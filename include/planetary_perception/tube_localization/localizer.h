@@ -55,6 +55,8 @@ struct Localization {
   Pose T_map_cam;             ///< the Fetch left optical frame in the map
   std::vector<TubePose> tubes;
   std::vector<Attempt> attempts;  ///< every reference tried, in order
+  StereoFeatures fetch_features;  ///< for display: matches index these and the reference's features
+  std::vector<CircularMatch> matches;
 };
 
 /// A Fetch stereo pair's images and rock masks (mono8 non-zero = rock; empty: every pixel).
@@ -75,9 +77,17 @@ class Localizer {
   /// Index of the reference nearest to a Fetch camera pose (T_map_cam).
   std::size_t nearestReference(const Pose& T_map_cam) const;
 
+  /// Empty when an observation fits the camera (images of its size, masks mono8 of the same size),
+  /// else what is wrong.
+  std::string problemWith(const StereoCamera& camera, const StereoObservation& observation) const;
+
+  /// Against `reference` when given, else the reference nearest to the prior, else the best of all.
   /// Fails with every attempt's reason when no reference gives a motion.
   Result<Localization> localize(const StereoCamera& camera, const StereoObservation& observation,
-                                const std::optional<Pose>& prior_T_map_cam = std::nullopt) const;
+                                const std::optional<Pose>& prior_T_map_cam = std::nullopt,
+                                const std::optional<std::size_t>& reference = std::nullopt) const;
+
+  const StereoFeatures& referenceFeatures(std::size_t reference) const { return features_.at(reference); }
 
  private:
   Localizer() = default;

@@ -26,13 +26,20 @@ struct MotionOptions {
 };
 
 struct MotionResult {
-  Pose T_i_j;           ///< pair j's left optical frame in pair i's (maps points from j into i)
-  Matrix6d covariance;  ///< of (rotation vector, translation) of T_i_j, from Ceres [rad, m]
-  int matches = 0;      ///< circular matches
+  Pose T_i_j;  ///< pair j's left optical frame in pair i's (maps points from j into i)
+  Matrix6d
+      covariance;  ///< of (rotation vector, translation) of T_i_j, from Ceres, scaled by the residual variance [rad, m]
+  int matches = 0;  ///< circular matches
   int inliers = 0;
-  double rms_px = 0;   ///< reprojection RMS of the inliers after refinement
-  int iterations = 0;  ///< RANSAC iterations run
+  double rms_px = 0;                ///< reprojection RMS of the inliers after refinement
+  int iterations = 0;               ///< RANSAC iterations run
+  std::vector<int> inlier_matches;  ///< indices of the inliers in the circular matches
 };
+
+/// What kind of failure an error of estimateMotion is (for a message naming several, as the
+/// localizer's does, the furthest stage reached: refinement, then consensus, then matching).
+enum class MotionFailure { kTooFewMatches, kNoConsensus, kNotConverged };
+MotionFailure motionFailureOf(const std::string& error);
 
 /// Fails with the reason: too few matches, too few that triangulate, no consensus, or a
 /// refinement that did not converge.
