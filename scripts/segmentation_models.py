@@ -28,7 +28,7 @@ def _same(kernel):
 
 
 class Table1Net(nn.Module):
-    def __init__(self, classes=3, scale=0.5, width=1.0, skips=True, context=True):
+    def __init__(self, classes=3, scale=0.5, width=1.0, skips=True, context=True, dilations=(2,)):
         super().__init__()
         if scale not in TABLE1:
             raise ValueError(f"scale {scale} not in {sorted(TABLE1)}")
@@ -55,13 +55,14 @@ class Table1Net(nn.Module):
         if skips:
             self.skip2 = nn.Conv2d(f2, f2, 1)
             self.skip1 = nn.ConvTranspose2d(f1, classes, (2 * s1[0], 2 * s1[1]), (2 * s1[0], 2 * s1[1]))
-        # Context at the bottleneck (two 3x3 convolutions, the second dilated, added to pool3):
-        # Table 1's receptive field (about 50 x 70 input pixels) is smaller than a large rock, whose
-        # lit top then reads as sand, and too short to tell a tube from a streak of sand.
+        # Context at the bottleneck (a 3x3 convolution, then one dilated 3x3 per entry of
+        # `dilations`, added to pool3): Table 1's receptive field (about 50 x 70 input pixels) is
+        # smaller than a large rock, whose lit top then reads as sand, and too short to tell a tube
+        # from a streak of sand.
         self.context = context
         if context:
-            self.ctx1 = nn.Conv2d(f3, f3, 3, padding=1)
-            self.ctx2 = nn.Conv2d(f3, f3, 3, padding=2, dilation=2)
+            self.ctx = nn.ModuleList([nn.Conv2d(f3, f3, 3, padding=1)] +
+                                     [nn.Conv2d(f3, f3, 3, padding=d, dilation=d) for d in dilations])
         # Per-class logit offsets added before the softmax at export (the prior correction of a
         # network trained with 1 / N_k weights); zero while training.
         self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
@@ -71,7 +72,10 @@ class Table1Net(nn.Module):
         p2 = self.pool(self.relu(self.conv2(self.pad2(p1))))
         p3 = self.pool(self.relu(self.conv3(self.pad3(p2))))
         if self.context:
-            p3 = p3 + self.relu(self.ctx2(self.relu(self.ctx1(p3))))
+            c = p3
+            for conv in self.ctx:
+                c = self.relu(conv(c))
+            p3 = p3 + c
         y = self.relu(self.deconv1(p3))
         if self.skips:
             y = y + self.skip2(p2)

@@ -35,7 +35,7 @@ train=(/usr/bin/python3 "$here/train_segmentation.py" --threads 1)
   --test "$work/depot_unseen" --epochs 40 --patience 10 --out "$models/rock_sand_tube.onnx" \
   > "$work/rock_sand_tube.log" 2>&1 &
 "${train[@]}" --task sky_terrain --data "$work/horizons_train" --test "$work/horizons_unseen" \
-  --test "$shared/marsscapes_137_1" --input-width 306 --crop 288x224 --lr 1e-3 --epochs 80 --patience 15 \
+  --test "$shared/marsscapes_137_1" --input-width 306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 \
   --out "$models/sky_terrain.onnx" > "$work/sky_terrain.log" 2>&1 &
 wait
 tail -n 2 "$work/rock_sand_tube.log" "$work/sky_terrain.log"

@@ -217,6 +217,8 @@ def main():
     p.add_argument("--width", type=float, default=0.25, help="filters relative to the paper's (Table 1) or base width (sky)")
     p.add_argument("--no-skips", action="store_true", help="without the FCN skip connections")
     p.add_argument("--no-context", action="store_true", help="without the context block (with --no-skips: Table 1 exactly)")
+    p.add_argument("--context-dilations", default="2",
+                   help="dilations of the context block's convolutions after its first, comma-separated")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many optimiser steps (tests)")
     p.add_argument("--batch", type=int, default=4)
@@ -244,8 +246,16 @@ def main():
     if a.input_width < 8:
         raise SystemExit(f"--input-width {a.input_width}: too small")
 
+    try:
+        dilations = tuple(int(d) for d in a.context_dilations.split(","))
+    except ValueError:
+        raise SystemExit(f"--context-dilations '{a.context_dilations}' is not a comma-separated list of integers")
+    if any(d < 1 for d in dilations):
+        raise SystemExit(f"--context-dilations '{a.context_dilations}': dilations must be at least 1")
+
     folders = [folder_samples(folder) for folder in a.data]
-    model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context) if a.task == "rock_sand_tube"
+    model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context,
+                       dilations=dilations) if a.task == "rock_sand_tube"
              else SkyNet(len(classes), max(4, int(16 * a.width * 4))))
     sh, sw = model.stride
     if ch % sh or cw % sw:
@@ -310,17 +320,36 @@ def main():
     model.load_state_dict(best_state)
     model.eval()
     # 1 / N_k weights make the network over-predict rare classes (the paper's accuracy hardly sees
-    # it: a false positive barely moves a true-negative rate). Adding alpha log N_k to the logits
-    # undoes the weighting (alpha = 1: calibrated posteriors); alpha is chosen for mean IoU.
+    # it: a false positive barely moves a true-negative rate). Adding alpha_k log N_k to class k's
+    # logit undoes the weighting (alpha_k = 1: calibrated posteriors); each alpha_k (class 0 the
+    # reference) is chosen for the mean IoU on the held-out fold, by coordinate ascent.
     log_prior = np.log(np.maximum(counts, 1) / counts.sum())
-    alphas = {}
-    for alpha in (0.0, 0.25, 0.5, 0.75, 1.0):
-        cms, _ = evaluate(model, val, classes, loss_fn, alpha * log_prior)
-        alphas[alpha] = (mean_iou(cms["all"]), cms)
-        print(f"prior exponent {alpha}: mean IoU {alphas[alpha][0]:.4f}", flush=True)
-    alpha = max(alphas, key=lambda k: alphas[k][0])
-    model.prior.copy_(torch.tensor(alpha * log_prior, dtype=torch.float32)[None, :, None, None])
-    cms = alphas[alpha][1]
+    cached = [(padded_logits(model, image), labels, kind) for image, labels, kind in val]
+
+    def scored(exponents):
+        offsets = torch.tensor(exponents * (log_prior - log_prior[0]), dtype=torch.float32)[:, None, None]
+        n = len(classes)
+        cms = {"all": np.zeros((n, n), np.int64)}
+        for logits, labels, kind in cached:
+            cm = confusion((logits + offsets).argmax(0).numpy().ravel(), labels.ravel(), n)
+            cms["all"] += cm
+            cms[kind] = cms.get(kind, np.zeros((n, n), np.int64)) + cm
+        return mean_iou(cms["all"]), cms
+
+    exponents = np.zeros(len(classes))
+    for _ in range(2):
+        for k in range(1, len(classes)):
+            trials = {}
+            for alpha in (0.0, 0.25, 0.5, 0.75, 1.0):
+                trial = exponents.copy()
+                trial[k] = alpha
+                trials[alpha] = scored(trial)[0]
+            exponents[k] = max(trials, key=trials.get)
+            print(f"prior exponent of {classes[k]}: {exponents[k]} (mean IoU {trials[exponents[k]]:.4f})", flush=True)
+    _, cms = scored(exponents)
+    prior = exponents * (log_prior - log_prior[0])
+    model.prior.copy_(torch.tensor(prior, dtype=torch.float32)[None, :, None, None])
+    del cached
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     export_onnx(model, a.out, ch, cw)
     def summary(cm):
@@ -331,7 +360,7 @@ def main():
     tests = {}
     for folder in a.test:
         tcms, _ = evaluate(model, [load(item, a.task, a.input_width) for item in folder_samples(folder)], classes,
-                           loss_fn, alpha * log_prior)
+                           loss_fn, prior)
         tests[os.path.basename(os.path.normpath(folder))] = summary(tcms["all"])
         print(f"test {folder}: {tests[os.path.basename(os.path.normpath(folder))]}", flush=True)
 
@@ -339,7 +368,7 @@ def main():
                 input_width=a.input_width, command=" ".join(os.path.basename(v) if v == sys.argv[0] else v
                                                             for v in sys.argv),
                 seed=a.seed, folds=a.folds, fold=a.fold % a.folds, best_epoch=best_epoch, epochs_run=len(log),
-                prior_exponent=alpha,
+                prior_exponents={c: float(e) for c, e in zip(classes, exponents)},
                 validation={k: summary(cm) for k, cm in cms.items()}, test=tests,
                 training_images=len(train), validation_images=len(val))
     with open(os.path.splitext(a.out)[0] + ".yaml", "w") as f:
@@ -356,7 +385,8 @@ def main():
         y.tofile(os.path.join(a.check, "output.f32"))
         with open(os.path.join(a.check, "output.txt"), "w") as f:
             f.write(" ".join(str(d) for d in y.shape) + "\n")
-    print(f"best epoch {best_epoch}: accuracy {best:.4f}, prior exponent {alpha}; wrote {a.out}", flush=True)
+    print(f"best epoch {best_epoch}: accuracy {best:.4f}, prior exponents {exponents.tolist()}; wrote {a.out}",
+          flush=True)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@
 #include "planetary_perception/common/demo_report_config.h"
 #include "planetary_perception/common/static_frames.h"
 #include "planetary_perception/segmentation/segmentation_config.h"
+#include "planetary_perception/tube_localization/tube_localization_config.h"
 #include "planetary_perception/world/depot_publisher_config.h"
 
 using namespace planetary_perception;
@@ -27,14 +28,17 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"depot_publisher", [](ConfigReader& r) { world::DepotPublisherConfig::fromConfig(r); }},
       {"segmentation", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
       {"segmentation_sky", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
+      {"tube_localization", [](ConfigReader& r) { tube_localization::TubeLocalizationConfig::fromConfig(r); }},
   };
   return m;
 }
 
 // Parameters that launch files set rather than the shipped YAML.
-const std::map<std::string, std::string> kLaunchParameters{{"depot_publisher", "dataset: /launch/sets/this"},
-                                                           {"segmentation", "model: /launch/sets/this.onnx"},
-                                                           {"segmentation_sky", "model: /launch/sets/this.onnx"}};
+const std::map<std::string, std::string> kLaunchParameters{
+    {"depot_publisher", "dataset: /launch/sets/this"},
+    {"segmentation", "model: /launch/sets/this.onnx"},
+    {"segmentation_sky", "model: /launch/sets/this.onnx"},
+    {"tube_localization", "{depot_map: /launch/sets/this, segmentation_model: m.onnx}"}};
 
 void loadFile(const fs::path& file, const std::string& loader) {
   ConfigReader r = ConfigReader::fromFile(file.string());

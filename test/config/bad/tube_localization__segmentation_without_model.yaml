@@ -1,0 +1,3 @@
+# expect: 'segmentation_model': is required when mask_source is segmentation
+depot_map: /maps/depot
+mask_source: segmentation
