@@ -111,6 +111,7 @@ target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common
 
 # Terrain-relative tube localization: circular stereo matching on rocks, relative pose.
 add_library(${PROJECT_NAME}_tube_localization
+  src/tube_localization/benchmark.cpp
   src/tube_localization/depot_map.cpp
   src/tube_localization/localizer.cpp
   src/tube_localization/stereo_matching.cpp
@@ -171,6 +172,8 @@ target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation)
 # Benchmarks (make bench).
 add_executable(segmentation_bench bench/segmentation_bench.cpp)
 target_link_libraries(segmentation_bench ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
+add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
+target_link_libraries(tube_localization_bench ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
 target_link_libraries(world_bench ${PROJECT_NAME}_world)
 
@@ -182,7 +185,7 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval tube_localization_eval world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -221,7 +224,8 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_world ${PROJECT_NAME}_world gtest_main)
 
-  catkin_add_gtest(test_tube_localization test/unit/tube_localization/test_localizer.cpp
+  catkin_add_gtest(test_tube_localization test/unit/tube_localization/test_benchmark.cpp
+    test/unit/tube_localization/test_localizer.cpp
     test/unit/tube_localization/test_stereo_motion.cpp)
   target_link_libraries(test_tube_localization ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world gtest_main)
 

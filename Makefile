@@ -57,6 +57,7 @@ demo: build
 BENCH_GRID ?= full
 bench: build
 	$(WS)/devel/lib/$(PKG)/segmentation_bench --models $(ROOT)/models
+	$(WS)/devel/lib/$(PKG)/tube_localization_bench
 	$(WS)/devel/lib/$(PKG)/world_bench --grid $(BENCH_GRID)
 
 lint: $(WS)/.catkin_tools

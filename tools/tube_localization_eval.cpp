@@ -1,10 +1,17 @@
-// tube_localization_eval: terrain-relative localization between the captures of a capture dataset
-// (the tube-localization paper's Section 7), rock features only, with the tube error of Eq. 13.
+// tube_localization_eval: the all-pairs benchmark of the tube-localization paper (Section 7) over a
+// capture dataset. Every ordered pair of captures of a scene (or of a slice: filters, and --vary
+// to hold every other configuration fixed), rock features only, the tube error of Eq. 13; CSV,
+// error-table PNGs like the paper's Figs. 6 to 12, the success rate and the worst translation
+// error. --shard k/N runs every N-th pair, --merge makes one report of the shards' CSV files.
 // Rock masks are the dataset's labels (exact, as operators would segment the Mars 2020 images).
 #include <atomic>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
@@ -13,22 +20,73 @@
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/common/progress.h"
 #include "planetary_perception/common/tube_error.h"
+#include "planetary_perception/tube_localization/benchmark.h"
 #include "planetary_perception/tube_localization/stereo_motion.h"
 #include "planetary_perception/world/capture_grid.h"
 
 namespace pp = planetary_perception;
 namespace tl = planetary_perception::tube_localization;
+using pp::world::Capture;
+
+namespace {
+
+const std::vector<std::string> kFields{"distance", "angle", "height", "light", "rig"};
+
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+std::string fieldValue(const Capture& c, const std::string& field) {
+  if (field == "distance") return "d" + number(c.distance_m);
+  if (field == "angle") return "a" + number(c.angle_deg);
+  if (field == "height") return "h" + number(c.height_m);
+  if (field == "light") return c.light;
+  return c.rig;
+}
+
+/// The values of the given fields, joined: a table axis label or a group key.
+std::string label(const Capture& c, const std::vector<std::string>& fields) {
+  std::string s;
+  for (const auto& f : fields) s += (s.empty() ? "" : " ") + fieldValue(c, f);
+  return s;
+}
+
+bool among(const std::vector<double>& set, double v) {
+  return set.empty() || std::any_of(set.begin(), set.end(), [v](double s) { return std::abs(s - v) < 1e-9; });
+}
+bool among(const std::vector<std::string>& set, const std::string& v) {
+  return set.empty() || std::find(set.begin(), set.end(), v) != set.end();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  std::string data, reference, csv;
+  std::string data, reference, csv, shard_text, tables;
+  std::vector<std::string> densities, lights, rigs, vary = kFields, merge;
+  std::vector<double> distances, angles, heights;
   int jobs = 2;
+  double max_mm = 10;
   pp::CommandLine cli("tube_localization_eval",
-                      "Localizes captures of a capture dataset against a reference capture (or every capture\n"
-                      "against every other of its scene) from rock features, and scores the tube error of the\n"
-                      "paper's Eq. 13: translation [mm], rotation [deg], success (at least 6 matches).");
+                      "The all-pairs benchmark of the tube-localization paper (Section 7) on a capture dataset:\n"
+                      "every ordered pair of captures of a scene, or of a slice, localized from rock features,\n"
+                      "scored by the tube error of Eq. 13 (translation [mm], rotation [deg]) and success (at\n"
+                      "least 6 matches). Writes CSV and error tables; shards and merges.");
   cli.option("data", data, "capture dataset folder (world_capture_grid)", true);
-  cli.option("reference", reference, "id of the reference capture (default: all ordered pairs of a scene)");
+  cli.option("reference", reference, "id of the one reference capture (default: every capture in turn)");
+  cli.option("densities", densities, "slice: rock densities (default: all)");
+  cli.option("distances", distances, "slice: distances from the tube [m]");
+  cli.option("angles", angles, "slice: view angles [deg]");
+  cli.option("heights", heights, "slice: camera heights [m]");
+  cli.option("lights", lights, "slice: lighting settings");
+  cli.option("rigs", rigs, "slice: camera rigs");
+  cli.option("vary", vary, "configurations that may differ within a pair (distance, angle, height, light, rig)");
+  cli.option("shard", shard_text, "run only pairs k, k + N, k + 2N, ... of the slice (k/N, k from 0)");
+  cli.option("merge", merge, "do not localize: report on these CSV files of earlier runs or shards");
   cli.option("csv", csv, "write one line per pair here");
+  cli.option("tables", tables, "write one error-table PNG per group of fixed configurations into this folder");
+  cli.option("max-mm", max_mm, "top of the error tables' colour scale [mm]");
   cli.option("jobs", jobs, "parallel threads");
   tl::FeatureOptions fo;
   tl::MatchOptions mo;
@@ -38,85 +96,164 @@ int main(int argc, char** argv) {
   cli.option("inlier-px", so.inlier_px, "RANSAC inlier threshold [px]");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
+  if (!(max_mm > 0)) return cli.fail("--max-mm must be positive", 2);
+  for (const auto& v : vary)
+    if (std::find(kFields.begin(), kFields.end(), v) == kFields.end())
+      return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig", 2);
+  std::pair<int, int> shard{0, 1};
+  if (!shard_text.empty()) {
+    const auto s = tl::parseShard(shard_text);
+    if (!s) return cli.fail("--shard '" + shard_text + "' is not k/N with 0 <= k < N", 2);
+    shard = *s;
+  }
+  if (!merge.empty() && !shard_text.empty()) return cli.fail("--merge and --shard exclude each other", 2);
   const auto ds = pp::world::loadCaptureDataset(data);
   if (!ds) return cli.fail(ds.error(), 2);
-  const auto& caps = ds->captures;
 
-  // Features once per capture.
-  std::vector<tl::StereoFeatures> features(caps.size());
-  for (std::size_t k = 0; k < caps.size(); ++k) {
-    const cv::Mat l = cv::imread(ds->path(caps[k].left), cv::IMREAD_UNCHANGED);
-    const cv::Mat r = cv::imread(ds->path(caps[k].right), cv::IMREAD_UNCHANGED);
-    const cv::Mat ll = cv::imread(ds->path(caps[k].labels_left), cv::IMREAD_GRAYSCALE);
-    const cv::Mat lr = cv::imread(ds->path(caps[k].labels_right), cv::IMREAD_GRAYSCALE);
-    if (l.empty() || r.empty() || ll.empty() || lr.empty())
-      return cli.fail(caps[k].id + ": cannot read its images and labels", 1);
-    features[k] = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock, fo);
-  }
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t i = 0; i < caps.size(); ++i)
-    for (std::size_t j = 0; j < caps.size(); ++j)
-      if (i != j && caps[i].density == caps[j].density && (reference.empty() || caps[i].id == reference))
+  // The slice and its pairs.
+  std::vector<const Capture*> caps;
+  for (const auto& c : ds->captures)
+    if (among(densities, c.density) && among(distances, c.distance_m) && among(angles, c.angle_deg) &&
+        among(heights, c.height_m) && among(lights, c.light) && among(rigs, c.rig))
+      caps.push_back(&c);
+  std::vector<std::string> fixed;
+  for (const auto& f : kFields)
+    if (std::find(vary.begin(), vary.end(), f) == vary.end()) fixed.push_back(f);
+  std::vector<std::pair<const Capture*, const Capture*>> pairs;
+  for (const Capture* i : caps)
+    for (const Capture* j : caps)
+      if (i != j && i->density == j->density && (reference.empty() || i->id == reference) &&
+          label(*i, fixed) == label(*j, fixed))
         pairs.push_back({i, j});
-  if (pairs.empty()) return cli.fail(reference.empty() ? "no pairs" : "no capture '" + reference + "'", 2);
+  if (pairs.empty())
+    return cli.fail(reference.empty() ? "the slice has no pairs" : "no pairs with reference '" + reference + "'", 2);
 
-  struct Row {
-    int matches = 0, inliers = 0;
-    bool ok = false;
-    double mm = 0, deg = 0, rms = 0;
-    std::string why;
-  };
-  std::vector<Row> rows(pairs.size());
-  std::atomic<std::size_t> next{0};
-  pp::Progress progress(pairs.size(), "pairs");
-  std::mutex progress_mutex;
-  auto work = [&] {
-    for (std::size_t p; (p = next++) < pairs.size();) {
-      const auto [i, j] = pairs[p];
-      const auto& ci = ds->rigs.at(caps[i].rig);
-      const auto& cj = ds->rigs.at(caps[j].rig);
-      const auto cam_i = pp::StereoCamera::fromCameraInfo(ci.left, ci.right);
-      const auto cam_j = pp::StereoCamera::fromCameraInfo(cj.left, cj.right);
-      Row& row = rows[p];
-      const auto matches = tl::circularMatches(features[i], features[j], mo);
-      row.matches = static_cast<int>(matches.size());
-      const auto m = tl::estimateMotion(*cam_i, features[i], *cam_j, features[j], matches, so);
-      if (m) {
-        const auto& scene = ds->scenes.at(caps[i].density);
-        const auto e = pp::tubeErrorFromEstimate(caps[i].T_map_cam, caps[j].T_map_cam, m->T_i_j, scene.T_map_tube);
-        row = {m->matches, m->inliers, true, 1e3 * e.translation_m, e.rotation_rad * 180 / M_PI, m->rms_px, ""};
-      } else {
-        row.why = m.error();
-      }
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      progress.advance();
+  std::vector<tl::PairResult> results;
+  if (!merge.empty()) {
+    std::map<std::pair<std::string, std::string>, tl::PairResult> byPair;
+    for (const auto& file : merge) {
+      auto rows = tl::readPairCsv(file);
+      if (!rows) return cli.fail(rows.error(), 1);
+      for (auto& r : *rows) byPair[{r.reference, r.query}] = r;
     }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < jobs; ++t) threads.emplace_back(work);
-  for (auto& t : threads) t.join();
-  progress.finish();
-
-  std::ofstream out;
-  if (!csv.empty()) {
-    out.open(csv);
-    if (!out) return cli.fail(csv + ": cannot write", 1);
-    out << "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,reason\n";
+    std::size_t missing = 0;
+    for (const auto& [i, j] : pairs) {
+      const auto it = byPair.find({i->id, j->id});
+      if (it == byPair.end())
+        ++missing;
+      else
+        results.push_back(it->second);
+    }
+    if (missing)
+      std::fprintf(stderr, "tube_localization_eval: %zu of the slice's %zu pairs are in none of the CSV files\n",
+                   missing, pairs.size());
+  } else {
+    std::vector<std::pair<const Capture*, const Capture*>> mine;
+    for (std::size_t p = 0; p < pairs.size(); ++p)
+      if (static_cast<int>(p % shard.second) == shard.first) mine.push_back(pairs[p]);
+    // Features once per capture of this shard's pairs.
+    std::map<const Capture*, tl::StereoFeatures> features;
+    for (const auto& [i, j] : mine) features[i], features[j];
+    for (auto& [c, f] : features) {
+      const cv::Mat l = cv::imread(ds->path(c->left), cv::IMREAD_UNCHANGED);
+      const cv::Mat r = cv::imread(ds->path(c->right), cv::IMREAD_UNCHANGED);
+      const cv::Mat ll =
+          c->labels_left.empty() ? cv::Mat() : cv::imread(ds->path(c->labels_left), cv::IMREAD_GRAYSCALE);
+      const cv::Mat lr =
+          c->labels_right.empty() ? cv::Mat() : cv::imread(ds->path(c->labels_right), cv::IMREAD_GRAYSCALE);
+      if (l.empty() || r.empty() || ll.empty() || lr.empty())
+        return cli.fail(c->id + ": cannot read its images and labels (rock masks)", 1);
+      f = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock, fo);
+    }
+    results.resize(mine.size());
+    std::atomic<std::size_t> next{0};
+    pp::Progress progress(mine.size(), "pairs");
+    std::mutex progress_mutex;
+    auto work = [&] {
+      for (std::size_t p; (p = next++) < mine.size();) {
+        const auto [i, j] = mine[p];
+        const auto& ri = ds->rigs.at(i->rig);
+        const auto& rj = ds->rigs.at(j->rig);
+        const auto cam_i = pp::StereoCamera::fromCameraInfo(ri.left, ri.right);
+        const auto cam_j = pp::StereoCamera::fromCameraInfo(rj.left, rj.right);
+        tl::PairResult& row = results[p];
+        row.reference = i->id, row.query = j->id;
+        const auto matches = tl::circularMatches(features.at(i), features.at(j), mo);
+        row.matches = static_cast<int>(matches.size());
+        const auto m = tl::estimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), matches, so);
+        if (m) {
+          const auto& scene = ds->scenes.at(i->density);
+          const auto e = pp::tubeErrorFromEstimate(i->T_map_cam, j->T_map_cam, m->T_i_j, scene.T_map_tube);
+          row.success = true;
+          row.inliers = m->inliers, row.rms_px = m->rms_px;
+          row.translation_mm = 1e3 * e.translation_m, row.rotation_deg = e.rotation_rad * 180 / M_PI;
+        } else {
+          row.reason = m.error();
+        }
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress.advance();
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 0; t < jobs; ++t) threads.emplace_back(work);
+    for (auto& t : threads) t.join();
+    progress.finish();
   }
+
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    out << tl::pairCsvHeader() << '\n';
+    for (const auto& r : results) out << tl::toCsvLine(r) << '\n';
+    if (!out.flush()) return cli.fail(csv + ": cannot write", 1);
+  }
+
+  std::map<std::string, const Capture*> byId;
+  for (const Capture* c : caps) byId[c->id] = c;
+  if (!tables.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(tables, ec);
+    if (ec) return cli.fail(tables + ": " + ec.message(), 1);
+    // One table per scene and fixed configuration; axes: the varied configurations in capture order.
+    std::map<std::string, std::vector<const tl::PairResult*>> groups;
+    for (const auto& r : results)
+      groups[byId.at(r.reference)->density + " " + label(*byId.at(r.reference), fixed)].push_back(&r);
+    for (const auto& [group, rows] : groups) {
+      std::vector<std::string> axis;
+      for (const Capture* c : caps)
+        if (c->density + " " + label(*c, fixed) == group &&
+            std::find(axis.begin(), axis.end(), label(*c, vary)) == axis.end())
+          axis.push_back(label(*c, vary));
+      const auto index = [&](const std::string& l) {
+        return static_cast<std::size_t>(std::find(axis.begin(), axis.end(), l) - axis.begin());
+      };
+      std::vector<std::vector<tl::TableCell>> cells(axis.size(), std::vector<tl::TableCell>(axis.size()));
+      for (const tl::PairResult* r : rows) {
+        tl::TableCell& cell = cells[index(label(*byId.at(r->reference), vary))][index(label(*byId.at(r->query), vary))];
+        // Several pairs in one cell (e.g. a fixed reference against many): the worst counts.
+        if (cell.evaluated && (!cell.success || (r->success && r->translation_mm <= cell.translation_mm))) continue;
+        cell = {true, r->success, r->translation_mm};
+      }
+      std::string file = group;
+      std::replace(file.begin(), file.end(), ' ', '_');
+      const std::string path = tables + "/" + file + ".png";
+      std::string title = group + " (rows: reference, columns: query; tube translation error [mm], grey: failure)";
+      if (!cv::imwrite(path, tl::renderErrorTable(title, axis, axis, cells, max_mm)))
+        return cli.fail(path + ": cannot write", 1);
+    }
+  }
+
   int successes = 0;
   double worst = 0;
   std::string worst_pair;
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    const Row& r = rows[p];
-    const auto& [i, j] = pairs[p];
-    if (out)
-      out << caps[i].id << ',' << caps[j].id << ',' << r.ok << ',' << r.matches << ',' << r.inliers << ',' << r.rms
-          << ',' << r.mm << ',' << r.deg << ",\"" << r.why << "\"\n";
-    if (!r.ok) continue;
+  for (const auto& r : results) {
+    if (!r.success) continue;
     ++successes;
-    if (r.mm > worst) worst = r.mm, worst_pair = caps[i].id + " -> " + caps[j].id;
+    if (r.translation_mm > worst) worst = r.translation_mm, worst_pair = r.reference + " -> " + r.query;
   }
-  std::printf("tube_localization_eval: %zu pairs, %d succeeded (%.1f %%), worst tube translation error %.2f mm (%s)\n",
-              pairs.size(), successes, 100.0 * successes / pairs.size(), worst, worst_pair.c_str());
+  std::printf(
+      "tube_localization_eval: %zu pairs%s, %d succeeded (%.1f %%), worst tube translation error %.2f mm%s%s%s\n",
+      results.size(), shard.second > 1 ? (" (shard " + shard_text + ")").c_str() : "", successes,
+      results.empty() ? 0.0 : 100.0 * successes / results.size(), worst, worst_pair.empty() ? "" : " (",
+      worst_pair.c_str(), worst_pair.empty() ? "" : ")");
   return 0;
 }
