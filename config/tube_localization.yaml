@@ -19,6 +19,8 @@ features:
   max_features: 4000
   contrast_threshold: 0.02
   mask_erode_px: 2
+  preprocess: none               # none | clahe | local_contrast (neither helped, see the README)
+  local_sigma_px: 8.0
 matching:
   ratio: 0.8
   max_row_diff_px: 1.0

@@ -92,11 +92,15 @@ int main(int argc, char** argv) {
   tl::MatchOptions mo;
   tl::MotionOptions so;
   cli.option("contrast", fo.contrast_threshold, "SIFT contrast threshold");
+  cli.option("preprocess", fo.preprocess, "before SIFT: none, clahe or local_contrast");
+  cli.option("local-sigma", fo.local_sigma_px, "local_contrast window [px]");
   cli.option("ratio", mo.ratio, "Lowe's ratio on every matching leg");
   cli.option("inlier-px", so.inlier_px, "RANSAC inlier threshold [px]");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
   if (!(max_mm > 0)) return cli.fail("--max-mm must be positive", 2);
+  if (fo.preprocess != "none" && fo.preprocess != "clahe" && fo.preprocess != "local_contrast")
+    return cli.fail("--preprocess must be none, clahe or local_contrast", 2);
   for (const auto& v : vary)
     if (std::find(kFields.begin(), kFields.end(), v) == kFields.end())
       return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig", 2);

@@ -55,7 +55,8 @@ std::string sourcesFingerprint(const DepotMap& map, const DepotReference& ref) {
 
 std::string optionsText(const FeatureOptions& o) {
   return "max_features=" + std::to_string(o.max_features) + " contrast=" + std::to_string(o.contrast_threshold) +
-         " erode=" + std::to_string(o.mask_erode_px);
+         " erode=" + std::to_string(o.mask_erode_px) + " preprocess=" + o.preprocess +
+         (o.preprocess == "local_contrast" ? " sigma=" + std::to_string(o.local_sigma_px) : "");
 }
 
 std::string cachePath(const DepotMap& map, const DepotReference& ref) {

@@ -58,6 +58,9 @@ std::string LocalizerOptions::problem() const {
   if (features.max_features < 0) return "features.max_features must not be negative";
   if (!(features.contrast_threshold > 0)) return "features.contrast_threshold must be positive";
   if (features.mask_erode_px < 0) return "features.mask_erode_px must not be negative";
+  if (features.preprocess != "none" && features.preprocess != "clahe" && features.preprocess != "local_contrast")
+    return "features.preprocess must be none, clahe or local_contrast";
+  if (!(features.local_sigma_px > 0)) return "features.local_sigma_px must be positive";
   if (!(matching.ratio > 0 && matching.ratio <= 1)) return "matching.ratio must be in (0, 1]";
   if (!(matching.max_row_diff_px >= 0)) return "matching.max_row_diff_px must not be negative";
   if (!(matching.min_disparity_px >= 0)) return "matching.min_disparity_px must not be negative";

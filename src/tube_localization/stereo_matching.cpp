@@ -14,7 +14,18 @@ ImageFeatures detect(const cv::Mat& image, const cv::Mat& mask, const FeatureOpt
   if (image.channels() == 3)
     cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else
-    grey = image;
+    grey = o.preprocess == "none" ? image : image.clone();  // never modify the caller's image
+  if (o.preprocess == "clahe") {
+    cv::createCLAHE(2.0, {8, 8})->apply(grey, grey);
+  } else if (o.preprocess == "local_contrast") {
+    cv::Mat f, mean, sq, var;
+    grey.convertTo(f, CV_32F);
+    cv::GaussianBlur(f, mean, {0, 0}, o.local_sigma_px);
+    cv::GaussianBlur(f.mul(f), sq, {0, 0}, o.local_sigma_px);
+    cv::sqrt(cv::max(sq - mean.mul(mean), 1.0f), var);
+    cv::Mat n = (f - mean) / var;
+    n.convertTo(grey, CV_8U, 40.0, 128.0);  // about +-3 sigma over the 8-bit range
+  }
   cv::Mat m;
   if (!mask.empty() && o.mask_erode_px > 0)
     cv::erode(mask, m,

@@ -10,6 +10,7 @@
 // test. Deterministic: no randomness, brute-force L2 matching.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,6 +22,11 @@ struct FeatureOptions {
   int max_features = 4000;           ///< per image, strongest first (0: all)
   double contrast_threshold = 0.02;  ///< SIFT's (OpenCV's default 0.04 finds few on rocks at 612 px)
   int mask_erode_px = 2;             ///< shrink the rock mask so that no descriptor straddles sand
+  /// Before SIFT: "none", "clahe" (contrast-limited histogram equalisation, 8x8 tiles) or
+  /// "local_contrast" (each pixel minus its local mean over its local standard deviation, a
+  /// Gaussian window of `local_sigma_px`), which take out part of the shading a light change brings.
+  std::string preprocess = "none";
+  double local_sigma_px = 8.0;
 };
 
 /// Keypoints and SIFT descriptors of one image, on the non-zero pixels of mask (empty: all).

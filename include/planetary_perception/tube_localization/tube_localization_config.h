@@ -52,6 +52,8 @@ struct TubeLocalizationConfig {
     f.read("max_features", o.features.max_features, nonNegative<int>());
     f.read("contrast_threshold", o.features.contrast_threshold, positive<double>());
     f.read("mask_erode_px", o.features.mask_erode_px, nonNegative<int>());
+    f.read("preprocess", o.features.preprocess, oneOf({"none", "clahe", "local_contrast"}));
+    f.read("local_sigma_px", o.features.local_sigma_px, positive<double>());
     ConfigReader m = r.child("matching");
     m.read("ratio", o.matching.ratio, inRange(0.01, 1.0));
     m.read("max_row_diff_px", o.matching.max_row_diff_px, nonNegative<double>());

@@ -1,6 +1,7 @@
 // Circular matching and relative pose on rendered depot pairs with exact ground truth: the same
 // pair twice gives no motion, a known motion is recovered, a rock-free pair fails with a reason.
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/tube_localization/stereo_motion.h"
@@ -94,4 +95,23 @@ TEST_F(StereoMotion, TooFewMatchesFailWithTheReason) {
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.error().find("5 circular matches"), std::string::npos) << m.error();
   EXPECT_NE(m.error().find("6 needed"), std::string::npos) << m.error();
+}
+
+TEST_F(StereoMotion, PreprocessingChangesTheFeaturesButNeverTheCallersImage) {
+  const Eigen::Vector3d tube = scene_->T_map_tube->translation();
+  const auto pair =
+      renderer_->renderStereo(*rig_, world::lookAt({1.0, -0.6, 1.3}, tube), *world::Lighting::lab("all"), {});
+  cv::Mat grey;
+  cv::cvtColor(pair.left.image, grey, cv::COLOR_BGR2GRAY);
+  const cv::Mat before = grey.clone();
+  const cv::Mat mask = pair.left.labels == labels::kRock;
+  const auto plain = detectStereoFeatures(grey, grey, mask, mask);
+  for (const char* p : {"clahe", "local_contrast"}) {
+    FeatureOptions o;
+    o.preprocess = p;
+    const auto f = detectStereoFeatures(grey, grey, mask, mask, o);
+    EXPECT_EQ(cv::norm(grey, before, cv::NORM_INF), 0.0) << p;
+    EXPECT_GT(f.left.keypoints.size(), 10u) << p;
+    EXPECT_NE(f.left.keypoints.size(), plain.left.keypoints.size()) << p;
+  }
 }
