@@ -9,13 +9,15 @@ stride:
 input_width: 306
 command: train_segmentation.py --task sky_terrain --data /tmp/ppdata/horizons_train
   --test /tmp/ppdata/horizons_unseen --test /work/shared/data/marsscapes_137_1 --input-width
-  306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 --threads 1 --out /tmp/sky1/sky_terrain.onnx
+  306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 --threads 1 --out /tmp/sky1r/sky_terrain.onnx
 seed: 1
 folds: 8
 fold: 0
 best_epoch: 28
 epochs_run: 30
-prior_exponent: 1.0
+prior_exponents:
+  terrain: 0.0
+  sky: 1.0
 validation:
   all:
     accuracy: 0.9807624383859952
