@@ -21,7 +21,7 @@ namespace tl = planetary_perception::tube_localization;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  std::string data, out, density = "dense", light = "all", rig = "grasshopper";
+  std::string data, out, density = "dense", light = "all", rig = "grasshopper", condition = "clean";
   std::vector<std::string> ids;
   std::vector<double> distances, angles, heights;
   bool no_features = false;
@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   cli.option("density", density, "scene: dense or sparse");
   cli.option("light", light, "lighting of the references");
   cli.option("rig", rig, "camera rig of the references");
+  cli.option("condition", condition, "scene condition of the references (Mars 2020 saw the depot clean)");
   cli.option("distances", distances, "distances from the tube [m] (default: all)");
   cli.option("angles", angles, "view angles [deg] (default: all)");
   cli.option("heights", heights, "camera heights [m] (default: all)");
@@ -49,9 +50,9 @@ int main(int argc, char** argv) {
   std::vector<const pp::world::Capture*> chosen;
   const std::set<std::string> wanted(ids.begin(), ids.end());
   for (const auto& c : ds->captures) {
-    const bool pick = wanted.empty() ? c.density == density && c.light == light && c.rig == rig &&
-                                           among(distances, c.distance_m) && among(angles, c.angle_deg) &&
-                                           among(heights, c.height_m)
+    const bool pick = wanted.empty() ? c.density == density && c.condition == condition && c.light == light &&
+                                           c.rig == rig && among(distances, c.distance_m) &&
+                                           among(angles, c.angle_deg) && among(heights, c.height_m)
                                      : wanted.count(c.id) > 0;
     if (pick) chosen.push_back(&c);
   }
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
       if (auto s = pp::writeCameraInfoYaml(*info, map.path(*to)); !s) return cli.fail(s.error(), 1);
     map.references.push_back(ref);
   }
-  const auto& scene = ds->scenes.at(chosen.front()->density);
+  const auto& scene = ds->scene(*chosen.front());
   map.tubes.push_back({scene.tube_id, scene.T_map_tube});
   if (auto s = tl::saveDepotMap(map); !s) return cli.fail(s.error(), 1);
   // Read back through the checking loader: what is written is what the node will accept.

@@ -30,7 +30,7 @@ using pp::world::Capture;
 
 namespace {
 
-const std::vector<std::string> kFields{"distance", "angle", "height", "light", "rig"};
+const std::vector<std::string> kFields{"distance", "angle", "height", "light", "rig", "condition"};
 
 std::string number(double v) {
   char text[32];
@@ -43,6 +43,7 @@ std::string fieldValue(const Capture& c, const std::string& field) {
   if (field == "angle") return "a" + number(c.angle_deg);
   if (field == "height") return "h" + number(c.height_m);
   if (field == "light") return c.light;
+  if (field == "condition") return c.condition;
   return c.rig;
 }
 
@@ -63,8 +64,8 @@ bool among(const std::vector<std::string>& set, const std::string& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data, reference, csv, shard_text, tables;
-  std::vector<std::string> densities, lights, rigs, vary = kFields, merge;
+  std::string data, reference, csv, shard_text, tables, from = "any";
+  std::vector<std::string> densities, lights, rigs, conditions, vary = kFields, merge;
   std::vector<double> distances, angles, heights;
   int jobs = 2;
   double max_mm = 10;
@@ -81,7 +82,10 @@ int main(int argc, char** argv) {
   cli.option("heights", heights, "slice: camera heights [m]");
   cli.option("lights", lights, "slice: lighting settings");
   cli.option("rigs", rigs, "slice: camera rigs");
-  cli.option("vary", vary, "configurations that may differ within a pair (distance, angle, height, light, rig)");
+  cli.option("conditions", conditions, "slice: scene conditions (clean, tube_half_buried, tube_buried, dusty)");
+  cli.option("vary", vary,
+             "configurations that may differ within a pair (distance, angle, height, light, rig, condition)");
+  cli.option("from", from, "condition of the references: any, or one (e.g. clean: Mars 2020 saw the depot clean)");
   cli.option("shard", shard_text, "run only pairs k, k + N, k + 2N, ... of the slice (k/N, k from 0)");
   cli.option("merge", merge, "do not localize: report on these CSV files of earlier runs or shards");
   cli.option("csv", csv, "write one line per pair here");
@@ -103,7 +107,7 @@ int main(int argc, char** argv) {
     return cli.fail("--preprocess must be none, clahe or local_contrast", 2);
   for (const auto& v : vary)
     if (std::find(kFields.begin(), kFields.end(), v) == kFields.end())
-      return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig", 2);
+      return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig, condition", 2);
   std::pair<int, int> shard{0, 1};
   if (!shard_text.empty()) {
     const auto s = tl::parseShard(shard_text);
@@ -118,7 +122,7 @@ int main(int argc, char** argv) {
   std::vector<const Capture*> caps;
   for (const auto& c : ds->captures)
     if (among(densities, c.density) && among(distances, c.distance_m) && among(angles, c.angle_deg) &&
-        among(heights, c.height_m) && among(lights, c.light) && among(rigs, c.rig))
+        among(heights, c.height_m) && among(lights, c.light) && among(rigs, c.rig) && among(conditions, c.condition))
       caps.push_back(&c);
   std::vector<std::string> fixed;
   for (const auto& f : kFields)
@@ -127,7 +131,7 @@ int main(int argc, char** argv) {
   for (const Capture* i : caps)
     for (const Capture* j : caps)
       if (i != j && i->density == j->density && (reference.empty() || i->id == reference) &&
-          label(*i, fixed) == label(*j, fixed))
+          (from == "any" || i->condition == from) && label(*i, fixed) == label(*j, fixed))
         pairs.push_back({i, j});
   if (pairs.empty())
     return cli.fail(reference.empty() ? "the slice has no pairs" : "no pairs with reference '" + reference + "'", 2);
@@ -186,7 +190,7 @@ int main(int argc, char** argv) {
         row.matches = static_cast<int>(matches.size());
         const auto m = tl::estimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), matches, so);
         if (m) {
-          const auto& scene = ds->scenes.at(i->density);
+          const auto& scene = ds->scene(*j);  // the tube where the query sees it
           const auto e = pp::tubeErrorFromEstimate(i->T_map_cam, j->T_map_cam, m->T_i_j, scene.T_map_tube);
           row.success = true;
           row.inliers = m->inliers, row.rms_px = m->rms_px;

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       "the tube, with labels, depth and ground-truth poses. The full grid is 1,040 stereo pairs.");
   cli.option("out", out, "output folder", true);
   cli.option("densities", cfg.densities, "rock densities: dense, sparse");
+  cli.option("conditions", cfg.conditions, "scene conditions: clean, tube_half_buried, tube_buried, dusty");
   cli.option("distances", cfg.distances_m, "distances from the tube [m]");
   cli.option("angles", cfg.angles_deg, "view angles on the half circle [deg] (0 east, 90 south, 180 west)");
   cli.option("heights", cfg.heights_m, "camera heights above the sand [m]");

@@ -38,6 +38,25 @@ std::string captureId(const std::string& density, double d, double a, double h, 
 
 }  // namespace
 
+const std::vector<std::string>& conditionNames() {
+  static const std::vector<std::string> names{"clean", "tube_half_buried", "tube_buried", "dusty"};
+  return names;
+}
+
+std::string sceneKey(const std::string& density, const std::string& condition) {
+  return condition == "clean" ? density : density + "_" + condition;
+}
+
+SceneConfig conditionScene(SceneConfig sc, const std::string& condition) {
+  if (condition == "tube_half_buried" || condition == "tube_buried") {
+    sc.tube_drift_m = (condition == "tube_buried" ? 1.5 : 0.5) * sc.tube_diameter_m;
+    sc.drift_height_m = 0.03;
+  } else if (condition == "dusty") {
+    sc.dust = 0.5;
+  }
+  return sc;
+}
+
 std::string CaptureGridConfig::problem() const {
   std::set<std::string> known_lights{"all", "north", "east", "south", "west"};
   for (const auto& d : densities)
@@ -46,6 +65,9 @@ std::string CaptureGridConfig::problem() const {
     if (!known_lights.count(l)) return "light '" + l + "' is not all, north, east, south or west";
   for (const auto& r : rigs)
     if (r != "grasshopper" && r != "flea") return "rig '" + r + "' is not grasshopper or flea";
+  for (const auto& c : conditions)
+    if (std::find(conditionNames().begin(), conditionNames().end(), c) == conditionNames().end())
+      return "condition '" + c + "' is not clean, tube_half_buried, tube_buried or dusty";
   for (double d : distances_m)
     if (!(d > 0.1 && d < 100)) return "distance " + std::to_string(d) + " m is not in (0.1, 100)";
   for (double h : heights_m)
@@ -59,7 +81,8 @@ std::string CaptureGridConfig::problem() const {
 }
 
 std::size_t CaptureGridConfig::size() const {
-  return densities.size() * distances_m.size() * angles_deg.size() * heights_m.size() * lights.size() * rigs.size();
+  return densities.size() * conditions.size() * distances_m.size() * angles_deg.size() * heights_m.size() *
+         lights.size() * rigs.size();
 }
 
 Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std::string& folder) {
@@ -85,44 +108,50 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
         return R::failure(s.error());
   }
 
-  // Scenes, one per density, each with its own seed.
+  // Scenes, one per density (each with its own seed) and condition (the same seed).
   std::map<std::string, Scene> scenes;
-  for (const auto& density : cfg.densities) {
-    const SceneConfig sc = SceneConfig::depot(density == "dense", mix64(cfg.seed * 31 + (density == "dense" ? 1 : 2)));
-    scenes.emplace(density, generateScene(sc));
-    fs::create_directories(fs::path(folder) / density, ec);
-    if (ec) return R::failure(folder + "/" + density + ": cannot create folder: " + ec.message());
-    if (auto s = writeText(folder + "/" + density + "/scene.yaml", sc.toYaml()); !s) return R::failure(s.error());
-    ds.scenes[density] = {density + "/scene.yaml", sc.tube_id, *scenes.at(density).T_map_tube};
-  }
+  for (const auto& density : cfg.densities)
+    for (const auto& condition : cfg.conditions) {
+      const std::string key = sceneKey(density, condition);
+      const SceneConfig sc = conditionScene(
+          SceneConfig::depot(density == "dense", mix64(cfg.seed * 31 + (density == "dense" ? 1 : 2))), condition);
+      scenes.emplace(key, generateScene(sc));
+      fs::create_directories(fs::path(folder) / key, ec);
+      if (ec) return R::failure(folder + "/" + key + ": cannot create folder: " + ec.message());
+      if (auto s = writeText(folder + "/" + key + "/scene.yaml", sc.toYaml()); !s) return R::failure(s.error());
+      ds.scenes[key] = {key + "/scene.yaml", sc.tube_id, *scenes.at(key).T_map_tube};
+    }
 
   // The plan: every combination, in a fixed order.
   for (const auto& density : cfg.densities)
-    for (double d : cfg.distances_m)
-      for (double a : cfg.angles_deg)
-        for (double h : cfg.heights_m)
-          for (const auto& light : cfg.lights)
-            for (const auto& rig : cfg.rigs) {
-              Capture c;
-              c.density = density, c.distance_m = d, c.angle_deg = a, c.height_m = h, c.light = light, c.rig = rig;
-              c.id = captureId(density, d, a, h, light, rig);
-              const Scene& scene = scenes.at(density);
-              const Eigen::Vector3d tube = scene.T_map_tube->translation();
-              const double ar = a * M_PI / 180.0;
-              Eigen::Vector3d eye = tube + d * Eigen::Vector3d(std::cos(ar), -std::sin(ar), 0.0);
-              eye.z() = scene.ground.height(eye.x(), eye.y()) + h;
-              const Pose T_map_plate = lookAt(eye, tube);
-              c.T_map_cam = T_map_plate * specs.at(rig).T_plate_left;
-              const std::string dir = density + "/" + c.id;
-              c.left = dir + "/left.png";
-              c.right = dir + "/right.png";
-              if (cfg.labels) c.labels_left = dir + "/labels_left.png", c.labels_right = dir + "/labels_right.png";
-              if (cfg.depth) c.depth_left = dir + "/depth_left.tiff";
-              ds.captures.push_back(c);
-            }
+    for (const auto& condition : cfg.conditions)
+      for (double d : cfg.distances_m)
+        for (double a : cfg.angles_deg)
+          for (double h : cfg.heights_m)
+            for (const auto& light : cfg.lights)
+              for (const auto& rig : cfg.rigs) {
+                Capture c;
+                c.density = density, c.distance_m = d, c.angle_deg = a, c.height_m = h, c.light = light, c.rig = rig;
+                c.condition = condition;
+                const std::string key = sceneKey(density, condition);
+                c.id = captureId(key, d, a, h, light, rig);
+                const Scene& scene = scenes.at(key);
+                const Eigen::Vector3d tube = scene.T_map_tube->translation();
+                const double ar = a * M_PI / 180.0;
+                Eigen::Vector3d eye = tube + d * Eigen::Vector3d(std::cos(ar), -std::sin(ar), 0.0);
+                eye.z() = scene.ground.height(eye.x(), eye.y()) + h;
+                const Pose T_map_plate = lookAt(eye, tube);
+                c.T_map_cam = T_map_plate * specs.at(rig).T_plate_left;
+                const std::string dir = key + "/" + c.id;
+                c.left = dir + "/left.png";
+                c.right = dir + "/right.png";
+                if (cfg.labels) c.labels_left = dir + "/labels_left.png", c.labels_right = dir + "/labels_right.png";
+                if (cfg.depth) c.depth_left = dir + "/depth_left.tiff";
+                ds.captures.push_back(c);
+              }
 
   std::map<std::string, std::unique_ptr<Renderer>> renderers;
-  for (const auto& [density, scene] : scenes) renderers[density] = std::make_unique<Renderer>(scene);
+  for (const auto& [key, scene] : scenes) renderers[key] = std::make_unique<Renderer>(scene);
   std::map<std::string, Lighting> lightings;
   for (const auto& l : cfg.lights) lightings[l] = *Lighting::lab(l);
 
@@ -140,10 +169,10 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
       RenderOptions opt;
       opt.colour = specs.at(c.rig).colour;
       opt.noise_seed = mix64(cfg.seed ^ hashString(c.id));
-      const auto pair =
-          renderers.at(c.density)->renderStereo(stereo.at(c.rig), c.T_map_cam, lightings.at(c.light), opt);
-      c.visible_rocks = visibleRocks(renderers.at(c.density)->scene(), pair.left);
-      fs::create_directories(fs::path(folder) / c.density / c.id);
+      const Renderer& renderer = *renderers.at(sceneKey(c.density, c.condition));
+      const auto pair = renderer.renderStereo(stereo.at(c.rig), c.T_map_cam, lightings.at(c.light), opt);
+      c.visible_rocks = visibleRocks(renderer.scene(), pair.left);
+      fs::create_directories(fs::path(ds.path(c.left)).parent_path());
       std::vector<Status> written{writeImage(ds.path(c.left), pair.left.image),
                                   writeImage(ds.path(c.right), pair.right.image)};
       if (cfg.labels) {
@@ -195,6 +224,7 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
   for (const Capture& c : ds.captures) {
     out << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << c.id << YAML::Key << "density" << YAML::Value << c.density;
+    if (c.condition != "clean") out << YAML::Key << "condition" << YAML::Value << c.condition;
     out << YAML::Key << "distance_m" << YAML::Value << c.distance_m << YAML::Key << "angle_deg" << YAML::Value
         << c.angle_deg;
     out << YAML::Key << "height_m" << YAML::Value << c.height_m << YAML::Key << "light" << YAML::Value << c.light;
@@ -260,20 +290,23 @@ Result<CaptureDataset> loadCaptureDataset(const std::string& folder) {
       ds.rigs[name] = entry;
     }
     ConfigReader scenes = r.child("scenes", true);
-    for (const std::string density : {"dense", "sparse"}) {
-      if (!scenes.has(density)) continue;
-      ConfigReader s = scenes.child(density);
-      CaptureDataset::SceneEntry entry;
-      s.require("scene", entry.scene_file, nonEmpty());
-      s.require("tube_id", entry.tube_id, nonEmpty());
-      ConfigReader pose = s.child("T_map_tube", true);
-      entry.T_map_tube = readPose(pose);
-      ds.scenes[density] = entry;
-    }
+    for (const std::string density : {"dense", "sparse"})
+      for (const std::string& condition : conditionNames()) {
+        const std::string key = sceneKey(density, condition);
+        if (!scenes.has(key)) continue;
+        ConfigReader s = scenes.child(key);
+        CaptureDataset::SceneEntry entry;
+        s.require("scene", entry.scene_file, nonEmpty());
+        s.require("tube_id", entry.tube_id, nonEmpty());
+        ConfigReader pose = s.child("T_map_tube", true);
+        entry.T_map_tube = readPose(pose);
+        ds.scenes[key] = entry;
+      }
     for (ConfigReader& c : r.list("captures", true)) {
       Capture cap;
       c.require("id", cap.id, nonEmpty());
       c.require("density", cap.density, oneOf({"dense", "sparse"}));
+      c.read("condition", cap.condition, oneOf(conditionNames()));
       c.require("distance_m", cap.distance_m, positive<double>());
       c.require("angle_deg", cap.angle_deg);
       c.require("height_m", cap.height_m, positive<double>());
@@ -288,7 +321,8 @@ Result<CaptureDataset> loadCaptureDataset(const std::string& folder) {
       ConfigReader pose = c.child("T_map_cam", true);
       cap.T_map_cam = readPose(pose);
       if (!ds.rigs.count(cap.rig)) c.fail("rig", "'" + cap.rig + "' is not among the index's rigs");
-      if (!ds.scenes.count(cap.density)) c.fail("density", "'" + cap.density + "' is not among the index's scenes");
+      if (!ds.scenes.count(sceneKey(cap.density, cap.condition)))
+        c.fail("density", "'" + sceneKey(cap.density, cap.condition) + "' is not among the index's scenes");
       ds.captures.push_back(cap);
     }
     r.finish();

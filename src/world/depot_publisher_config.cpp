@@ -24,8 +24,8 @@ DepotPublisherConfig DepotPublisherConfig::fromConfig(ConfigReader& r) {
 Result<std::vector<Capture>> referenceCaptures(const CaptureDataset& ds, const DepotPublisherConfig& cfg) {
   std::vector<Capture> refs;
   for (const Capture& c : ds.captures)
-    if (c.density == cfg.density && c.light == cfg.reference_light && c.rig == cfg.reference_rig &&
-        std::abs(c.height_m - cfg.reference_height_m) < 1e-6 &&
+    if (c.density == cfg.density && c.condition == "clean" && c.light == cfg.reference_light &&
+        c.rig == cfg.reference_rig && std::abs(c.height_m - cfg.reference_height_m) < 1e-6 &&
         std::abs(c.distance_m - cfg.reference_distance_m) < 1e-6)
       refs.push_back(c);
   if (refs.empty())

@@ -143,9 +143,9 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   EXPECT_GE(result->circular_matches, result->inliers);
   EXPECT_GT(result->fetch_features, result->circular_matches);
   ASSERT_EQ(result->tubes.size(), 1u);
-  EXPECT_EQ(result->tubes[0].id, f.ds.scenes.at(f.fetch.density).tube_id);
+  EXPECT_EQ(result->tubes[0].id, f.ds.scene(f.fetch).tube_id);
 
-  const pp::Pose truth = f.fetch.T_map_cam.inverse() * f.ds.scenes.at(f.fetch.density).T_map_tube;
+  const pp::Pose truth = f.fetch.T_map_cam.inverse() * f.ds.scene(f.fetch).T_map_tube;
   const pp::Pose estimate = pp::glue::toPose(result->tubes[0].pose.pose);
   const double error = (estimate.translation() - truth.translation()).norm();
   std::printf("tube error %.2f mm (%u inliers of %u matches, rms %.2f px, %.2f s)\n", 1e3 * error, result->inliers,

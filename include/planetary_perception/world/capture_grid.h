@@ -1,6 +1,8 @@
 // The capture grid of the tube-localization paper as a dataset generator, and its reader:
 // rock densities x distances from the tube x view angles on a half circle centred on the tube x
-// camera heights x lighting settings x rigs, cameras looking at the tube.
+// camera heights x lighting settings x rigs, cameras looking at the tube; and conditions of the
+// same scenes years later: the tube half or fully buried under drifting sand (drifts in the lee of
+// the rocks too), or everything under a thin dust layer.
 //
 // View angle a places the camera at tube + d (cos a, -sin a) horizontally (0 = east of the tube,
 // 90 = south, 180 = west) and `height` above the sand under it.
@@ -11,8 +13,9 @@
 //                              of the left optical frame)
 //   index.csv                  the captures, one line each
 //   cameras/<rig>_{left,right}.yaml   ROS camera_info of the rectified pair
-//   <density>/scene.yaml       the SceneConfig that regenerates the scene
-//   <density>/<capture>/{left,right}.png, labels_{left,right}.png, depth_left.tiff
+//   <scene>/scene.yaml         the SceneConfig that regenerates the scene; <scene> is the density
+//                              ("dense"), or density_condition ("dense_tube_buried")
+//   <scene>/<capture>/{left,right}.png, labels_{left,right}.png, depth_left.tiff
 #pragma once
 
 #include <functional>
@@ -23,6 +26,7 @@
 #include "planetary_perception/common/camera_model.h"
 #include "planetary_perception/common/result.h"
 #include "planetary_perception/common/se3.h"
+#include "planetary_perception/world/scene.h"
 
 namespace planetary_perception::world {
 
@@ -33,7 +37,8 @@ struct CaptureGridConfig {
   std::vector<double> heights_m{0.8, 1.6};
   std::vector<std::string> lights{"all", "north", "east", "south", "west"};
   std::vector<std::string> rigs{"grasshopper", "flea"};
-  double scale = 0.5;  ///< resolution scale of the 2448x2048 cameras
+  std::vector<std::string> conditions{"clean"};  ///< clean, tube_half_buried, tube_buried, dusty
+  double scale = 0.5;                            ///< resolution scale of the 2448x2048 cameras
   std::uint64_t seed = 1;
   int jobs = 2;
   bool labels = true;
@@ -45,9 +50,17 @@ struct CaptureGridConfig {
   std::size_t size() const;
 };
 
+/// The condition names, and the scene key of a density in a condition ("dense", "dense_dusty").
+const std::vector<std::string>& conditionNames();
+std::string sceneKey(const std::string& density, const std::string& condition);
+/// The depot scene of a density in a condition: the same rocks and tube, the tube under a drift
+/// of half or one and a half times its diameter (and 3 cm drifts behind rocks), or dust (0.5).
+SceneConfig conditionScene(SceneConfig scene, const std::string& condition);
+
 struct Capture {
   std::string id;
   std::string density, light, rig;
+  std::string condition = "clean";
   double distance_m = 0, angle_deg = 0, height_m = 0;
   Pose T_map_cam;         ///< left optical frame
   int visible_rocks = 0;  ///< rocks of 10 cm or more covering at least 0.05 % of the left image
@@ -67,8 +80,11 @@ struct CaptureDataset {
     std::string tube_id;
     Pose T_map_tube;
   };
-  std::map<std::string, SceneEntry> scenes;  ///< by density
+  std::map<std::string, SceneEntry> scenes;  ///< by scene key
   std::vector<Capture> captures;
+
+  /// The scene a capture shows.
+  const SceneEntry& scene(const Capture& c) const { return scenes.at(sceneKey(c.density, c.condition)); }
 
   /// Path of a file of the dataset (relative paths are relative to the folder).
   std::string path(const std::string& relative) const { return folder + "/" + relative; }

@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -80,5 +81,40 @@ TEST(CaptureGrid, BadRequestsAndBadFoldersFailWithAReason) {
   const auto bad = loadCaptureDataset(dir);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().find("'version'"), std::string::npos) << bad.error();
+  fs::remove_all(dir);
+}
+
+TEST(CaptureGrid, ConditionsShowTheSameDepotBuriedOrDusty) {
+  CaptureGridConfig cfg = tinyGrid();
+  cfg.densities = {"dense"};
+  cfg.angles_deg = {90};
+  cfg.lights = {"all"};
+  cfg.rigs = {"grasshopper"};
+  cfg.scale = 0.25;  // the tube is 9 px wide
+  cfg.depth = false;
+  cfg.conditions = {"clean", "tube_buried", "dusty"};
+  const std::string dir = ::testing::TempDir() + "/pp_capture_conditions";
+  fs::remove_all(dir);
+  ASSERT_TRUE(writeCaptureGrid(cfg, dir).ok());
+  const auto ds = loadCaptureDataset(dir);
+  ASSERT_TRUE(ds.ok()) << ds.error();
+  ASSERT_EQ(ds->captures.size(), 3u);
+  std::map<std::string, cv::Mat> image, labels;
+  for (const Capture& c : ds->captures) {
+    image[c.condition] = cv::imread(ds->path(c.left), cv::IMREAD_GRAYSCALE);
+    labels[c.condition] = cv::imread(ds->path(c.labels_left), cv::IMREAD_GRAYSCALE);
+    // One place: the same tube and camera in every condition.
+    EXPECT_TRUE(ds->scene(c).T_map_tube.isApprox(ds->scenes.at("dense").T_map_tube, 1e-12)) << c.id;
+    EXPECT_TRUE(c.T_map_cam.isApprox(ds->captures[0].T_map_cam, 1e-9)) << c.id;
+  }
+  EXPECT_EQ(ds->captures[1].id, "dense_tube_buried_d100_a090_h080_all_grasshopper");
+  const auto count = [](const cv::Mat& l, int cls) { return cv::countNonZero(l == cls); };
+  EXPECT_GT(count(labels["clean"], labels::kTube), 100);
+  EXPECT_LT(count(labels["tube_buried"], labels::kTube), count(labels["clean"], labels::kTube) / 10);
+  // Dust changes the image, not what is where.
+  EXPECT_EQ(cv::countNonZero(labels["dusty"] != labels["clean"]), 0);
+  EXPECT_GT(cv::norm(image["dusty"], image["clean"], cv::NORM_L1) / image["clean"].total(), 2.0);
+  cfg.conditions = {"flooded"};
+  EXPECT_NE(cfg.problem().find("flooded"), std::string::npos);
   fs::remove_all(dir);
 }
