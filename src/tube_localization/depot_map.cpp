@@ -127,17 +127,9 @@ auto fileFields(Reference& r) {
 
 Result<DepotMap> loadDepotMap(const std::string& folder) {
   using R = Result<DepotMap>;
-  const std::string index = folder + "/depot_map.yaml";
-  DepotMap map;
-  map.folder = folder;
-  std::optional<ConfigReader> file;
-  try {
-    file.emplace(ConfigReader::fromFile(index));
-  } catch (const ConfigError& e) {
-    return R::failure(e.what());
-  }
-  try {
-    ConfigReader& r = *file;
+  return readIndexFile<DepotMap>(folder + "/depot_map.yaml", [&](ConfigReader& r) -> R {
+    DepotMap map;
+    map.folder = folder;
     std::string format;
     int version = 0;
     r.require("format", format, oneOf({kFormat}));
@@ -173,11 +165,8 @@ Result<DepotMap> loadDepotMap(const std::string& folder) {
       tube.T_map_tube = readPose(pose);
       map.tubes.push_back(std::move(tube));
     }
-    r.finish();
-  } catch (const ConfigError& e) {
-    return R::failure(index + ": " + e.what());
-  }
-  return R::success(std::move(map));
+    return R::success(std::move(map));
+  });
 }
 
 Status saveDepotMap(const DepotMap& map) {

@@ -252,17 +252,9 @@ Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& cfg, const std:
 
 Result<CaptureDataset> loadCaptureDataset(const std::string& folder) {
   using R = Result<CaptureDataset>;
-  const std::string index = folder + "/index.yaml";
-  CaptureDataset ds;
-  ds.folder = folder;
-  std::optional<ConfigReader> file;
-  try {
-    file.emplace(ConfigReader::fromFile(index));  // its errors name the file already
-  } catch (const ConfigError& e) {
-    return R::failure(e.what());
-  }
-  try {
-    ConfigReader& r = *file;
+  return readIndexFile<CaptureDataset>(folder + "/index.yaml", [&](ConfigReader& r) -> R {
+    CaptureDataset ds;
+    ds.folder = folder;
     std::string format;
     int version = 0;
     bool synthetic = true;
@@ -325,11 +317,8 @@ Result<CaptureDataset> loadCaptureDataset(const std::string& folder) {
         c.fail("density", "'" + sceneKey(cap.density, cap.condition) + "' is not among the index's scenes");
       ds.captures.push_back(cap);
     }
-    r.finish();
-  } catch (const ConfigError& e) {
-    return R::failure(index + ": " + e.what());
-  }
-  return R::success(std::move(ds));
+    return R::success(std::move(ds));
+  });
 }
 
 }  // namespace planetary_perception::world

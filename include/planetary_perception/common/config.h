@@ -23,6 +23,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "planetary_perception/common/result.h"
+
 namespace planetary_perception {
 
 class ConfigError : public std::runtime_error {
@@ -111,6 +113,26 @@ Check<std::string> nonEmpty();
 Check<std::string> frameId();
 /// Every element finite, and exactly n of them (n = 0: any number).
 Check<std::vector<double>> finiteVector(std::size_t n = 0);
+
+/// A dataset index read as a Result: parse(reader) (returning Result<T>, or throwing ConfigError
+/// for a bad field), then finish(); a missing or malformed file or a bad field is a failure whose
+/// message names the file.
+template <typename T, typename Parse>
+Result<T> readIndexFile(const std::string& file, Parse&& parse) {
+  std::optional<ConfigReader> reader;
+  try {
+    reader.emplace(ConfigReader::fromFile(file));  // its errors name the file already
+  } catch (const ConfigError& e) {
+    return Result<T>::failure(e.what());
+  }
+  try {
+    Result<T> r = parse(*reader);
+    if (r) reader->finish();
+    return r;
+  } catch (const ConfigError& e) {
+    return Result<T>::failure(file + ": " + e.what());
+  }
+}
 
 }  // namespace planetary_perception
 
