@@ -22,7 +22,7 @@ features:
   preprocess: none               # none | clahe | local_contrast (neither helped, see the README)
   local_sigma_px: 8.0
 matching:
-  ratio: 0.8
+  ratio: 0.9
   max_row_diff_px: 1.0
   min_disparity_px: 0.5
 motion:

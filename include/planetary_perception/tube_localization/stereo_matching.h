@@ -44,7 +44,7 @@ StereoFeatures detectStereoFeatures(const cv::Mat& left, const cv::Mat& right, c
                                     const cv::Mat& mask_right, const FeatureOptions& options = {});
 
 struct MatchOptions {
-  double ratio = 0.8;            ///< Lowe's ratio test on every leg
+  double ratio = 0.9;            ///< Lowe's ratio test on every leg (0.9 beat 0.8: see the README)
   double max_row_diff_px = 1.0;  ///< left-right rows (the paper: 1 px)
   double min_disparity_px = 0.5;
 };
