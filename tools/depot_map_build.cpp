@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   std::string data, out, density = "dense", light = "all", rig = "grasshopper", condition = "clean";
   std::vector<std::string> ids;
-  std::vector<double> distances, angles, heights;
+  pp::world::CaptureFilter filter;  // single density, light, rig and condition: one scene as seen once
   bool no_features = false;
   pp::CommandLine cli("depot_map_build",
                       "Builds a depot map from captures of one scene of a capture dataset: the captures chosen\n"
@@ -35,27 +35,20 @@ int main(int argc, char** argv) {
   cli.option("light", light, "lighting of the references");
   cli.option("rig", rig, "camera rig of the references");
   cli.option("condition", condition, "scene condition of the references (Mars 2020 saw the depot clean)");
-  cli.option("distances", distances, "distances from the tube [m] (default: all)");
-  cli.option("angles", angles, "view angles [deg] (default: all)");
-  cli.option("heights", heights, "camera heights [m] (default: all)");
+  cli.option("distances", filter.distances_m, "distances from the tube [m] (default: all)");
+  cli.option("angles", filter.angles_deg, "view angles [deg] (default: all)");
+  cli.option("heights", filter.heights_m, "camera heights [m] (default: all)");
   cli.flag("no-features", no_features, "do not compute the feature caches now");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   const auto ds = pp::world::loadCaptureDataset(data);
   if (!ds) return cli.fail(ds.error(), 1);
   if (fs::exists(out + "/depot_map.yaml")) return cli.fail(out + " holds a depot map already", 2);
 
-  const auto among = [](const std::vector<double>& set, double v) {
-    return set.empty() || std::any_of(set.begin(), set.end(), [v](double s) { return std::abs(s - v) < 1e-9; });
-  };
+  filter.densities = {density}, filter.lights = {light}, filter.rigs = {rig}, filter.conditions = {condition};
   std::vector<const pp::world::Capture*> chosen;
   const std::set<std::string> wanted(ids.begin(), ids.end());
-  for (const auto& c : ds->captures) {
-    const bool pick = wanted.empty() ? c.density == density && c.condition == condition && c.light == light &&
-                                           c.rig == rig && among(distances, c.distance_m) &&
-                                           among(angles, c.angle_deg) && among(heights, c.height_m)
-                                     : wanted.count(c.id) > 0;
-    if (pick) chosen.push_back(&c);
-  }
+  for (const auto& c : ds->captures)
+    if (wanted.empty() ? filter.matches(c) : wanted.count(c.id) > 0) chosen.push_back(&c);
   if (chosen.empty()) return cli.fail("no capture of " + data + " matches the selection", 2);
   if (!wanted.empty() && chosen.size() != wanted.size()) return cli.fail("some --ids are not in " + data, 2);
   for (const auto* c : chosen) {

@@ -54,19 +54,12 @@ std::string label(const Capture& c, const std::vector<std::string>& fields) {
   return s;
 }
 
-bool among(const std::vector<double>& set, double v) {
-  return set.empty() || std::any_of(set.begin(), set.end(), [v](double s) { return std::abs(s - v) < 1e-9; });
-}
-bool among(const std::vector<std::string>& set, const std::string& v) {
-  return set.empty() || std::find(set.begin(), set.end(), v) != set.end();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string data, reference, csv, shard_text, tables, from = "any";
-  std::vector<std::string> densities, lights, rigs, conditions, vary = kFields, merge;
-  std::vector<double> distances, angles, heights;
+  std::vector<std::string> vary = kFields, merge;
+  pp::world::CaptureFilter slice;
   int jobs = 2;
   double max_mm = 10;
   pp::CommandLine cli("tube_localization_eval",
@@ -76,13 +69,13 @@ int main(int argc, char** argv) {
                       "least 6 matches). Writes CSV and error tables; shards and merges.");
   cli.option("data", data, "capture dataset folder (world_capture_grid)", true);
   cli.option("reference", reference, "id of the one reference capture (default: every capture in turn)");
-  cli.option("densities", densities, "slice: rock densities (default: all)");
-  cli.option("distances", distances, "slice: distances from the tube [m]");
-  cli.option("angles", angles, "slice: view angles [deg]");
-  cli.option("heights", heights, "slice: camera heights [m]");
-  cli.option("lights", lights, "slice: lighting settings");
-  cli.option("rigs", rigs, "slice: camera rigs");
-  cli.option("conditions", conditions, "slice: scene conditions (clean, tube_half_buried, tube_buried, dusty)");
+  cli.option("densities", slice.densities, "slice: rock densities (default: all)");
+  cli.option("distances", slice.distances_m, "slice: distances from the tube [m]");
+  cli.option("angles", slice.angles_deg, "slice: view angles [deg]");
+  cli.option("heights", slice.heights_m, "slice: camera heights [m]");
+  cli.option("lights", slice.lights, "slice: lighting settings");
+  cli.option("rigs", slice.rigs, "slice: camera rigs");
+  cli.option("conditions", slice.conditions, "slice: scene conditions (clean, tube_half_buried, tube_buried, dusty)");
   cli.option("vary", vary,
              "configurations that may differ within a pair (distance, angle, height, light, rig, condition)");
   cli.option("from", from, "condition of the references: any, or one (e.g. clean: Mars 2020 saw the depot clean)");
@@ -121,9 +114,7 @@ int main(int argc, char** argv) {
   // The slice and its pairs.
   std::vector<const Capture*> caps;
   for (const auto& c : ds->captures)
-    if (among(densities, c.density) && among(distances, c.distance_m) && among(angles, c.angle_deg) &&
-        among(heights, c.height_m) && among(lights, c.light) && among(rigs, c.rig) && among(conditions, c.condition))
-      caps.push_back(&c);
+    if (slice.matches(c)) caps.push_back(&c);
   std::vector<std::string> fixed;
   for (const auto& f : kFields)
     if (std::find(vary.begin(), vary.end(), f) == vary.end()) fixed.push_back(f);

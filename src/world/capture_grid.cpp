@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
@@ -55,6 +56,20 @@ SceneConfig conditionScene(SceneConfig sc, const std::string& condition) {
     sc.dust = 0.5;
   }
   return sc;
+}
+
+bool CaptureFilter::matches(const Capture& c) const {
+  const auto among = [](const auto& set, const auto& v) {
+    return set.empty() || std::any_of(set.begin(), set.end(), [&v](const auto& s) {
+             if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>)
+               return std::abs(s - v) < 1e-9;  // values typed on a command line
+             else
+               return s == v;
+           });
+  };
+  return among(densities, c.density) && among(conditions, c.condition) && among(lights, c.light) &&
+         among(rigs, c.rig) && among(distances_m, c.distance_m) && among(angles_deg, c.angle_deg) &&
+         among(heights_m, c.height_m);
 }
 
 std::string CaptureGridConfig::problem() const {

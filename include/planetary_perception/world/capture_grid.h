@@ -90,6 +90,14 @@ struct CaptureDataset {
   std::string path(const std::string& relative) const { return folder + "/" + relative; }
 };
 
+/// A slice of a capture dataset: each list names the values a capture may have (empty: any).
+struct CaptureFilter {
+  std::vector<std::string> densities, conditions, lights, rigs;
+  std::vector<double> distances_m, angles_deg, heights_m;
+
+  bool matches(const Capture& c) const;
+};
+
 /// Renders and writes the grid; progress on stderr. Fails naming what could not be written.
 Result<CaptureDataset> writeCaptureGrid(const CaptureGridConfig& config, const std::string& folder);
 

@@ -118,3 +118,18 @@ TEST(CaptureGrid, ConditionsShowTheSameDepotBuriedOrDusty) {
   EXPECT_NE(cfg.problem().find("flooded"), std::string::npos);
   fs::remove_all(dir);
 }
+
+TEST(CaptureGrid, FiltersPickCapturesByEveryConfiguration) {
+  Capture c;
+  c.density = "dense", c.condition = "dusty", c.light = "east", c.rig = "flea";
+  c.distance_m = 2.0, c.angle_deg = 90, c.height_m = 1.6;
+  CaptureFilter f;
+  EXPECT_TRUE(f.matches(c));  // empty lists: anything
+  f.angles_deg = {60, 90.0000000001}, f.densities = {"dense"}, f.conditions = {"clean", "dusty"};
+  EXPECT_TRUE(f.matches(c));
+  f.heights_m = {0.8};
+  EXPECT_FALSE(f.matches(c));
+  f.heights_m = {};
+  f.rigs = {"grasshopper"};
+  EXPECT_FALSE(f.matches(c));
+}
