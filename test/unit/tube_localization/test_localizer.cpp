@@ -9,12 +9,12 @@
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/tube_localization/localizer.h"
-#include "planetary_perception/world/renderer.h"
-#include "planetary_perception/world/rigs.h"
+#include "rendered_depot.h"
 
 using namespace planetary_perception;
 using namespace planetary_perception::tube_localization;
 namespace fs = std::filesystem;
+using planetary_perception::testing::depot;
 
 namespace {
 
@@ -28,17 +28,14 @@ void writeTextFile(const std::string& path, const std::string& text) { std::ofst
 class DepotMapTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scene_ = new world::Scene(world::generateScene(world::SceneConfig::depot(true, 3)));
-    renderer_ = new world::Renderer(*scene_);
-    rig_ = new StereoCamera(world::makeStereo(*world::rigSpec("grasshopper"), 0.25));
-    info_ = new std::pair<CameraInfo, CameraInfo>(world::stereoCameraInfo(*rig_, "grasshopper"));
+    info_ = new std::pair<CameraInfo, CameraInfo>(world::stereoCameraInfo(depot().rig, "grasshopper"));
     master_ = (fs::temp_directory_path() / ("pp_depot_map_" + std::to_string(::getpid()))).string();
     fs::remove_all(master_);
     fs::create_directories(master_);
     DepotMap map;
     map.folder = master_;
     // Three references around the tube, 1 m away, 1.3 m high: south-east, south, south-west.
-    const Eigen::Vector3d tube = scene_->T_map_tube->translation();
+    const Eigen::Vector3d tube = depot().scene.T_map_tube->translation();
     int k = 0;
     for (const double angle : {-60.0, -90.0, -120.0}) {
       const double a = angle * M_PI / 180;
@@ -46,7 +43,7 @@ class DepotMapTest : public ::testing::Test {
       DepotReference ref;
       ref.id = "ref" + std::to_string(k++);
       ref.T_map_cam = world::lookAt(eye, tube);
-      const auto pair = renderer_->renderStereo(*rig_, ref.T_map_cam, *world::Lighting::lab("all"), {});
+      const auto pair = depot().render(ref.T_map_cam);
       ref.left = ref.id + "_left.png", ref.right = ref.id + "_right.png";
       ref.mask_left = ref.id + "_mask_left.png", ref.mask_right = ref.id + "_mask_right.png";
       ref.camera_info_left = "left.yaml", ref.camera_info_right = "right.yaml";
@@ -58,15 +55,12 @@ class DepotMapTest : public ::testing::Test {
     }
     writeCameraInfoYaml(info_->first, map.path("left.yaml"));
     writeCameraInfoYaml(info_->second, map.path("right.yaml"));
-    map.tubes.push_back({"3", *scene_->T_map_tube});
+    map.tubes.push_back({"3", *depot().scene.T_map_tube});
     ASSERT_TRUE(saveDepotMap(map).ok());
   }
   static void TearDownTestSuite() {
     fs::remove_all(master_);
     delete info_;
-    delete rig_;
-    delete renderer_;
-    delete scene_;
   }
 
   // Each test works on its own copy of the map (caches and corruptions stay local).
@@ -79,24 +73,18 @@ class DepotMapTest : public ::testing::Test {
 
   /// A Fetch view from eye towards the tube; masks: rock (or sand only).
   static std::pair<StereoObservation, Pose> fetchView(const Eigen::Vector3d& offset, bool rocks = true) {
-    const Eigen::Vector3d tube = scene_->T_map_tube->translation();
+    const Eigen::Vector3d tube = depot().scene.T_map_tube->translation();
     const Pose T_map_cam = world::lookAt(tube + offset, tube);
-    const auto pair = renderer_->renderStereo(*rig_, T_map_cam, *world::Lighting::lab("all"), {});
+    const auto pair = depot().render(T_map_cam);
     const int cls = rocks ? labels::kRock : labels::kSand;
     return {{pair.left.image, pair.right.image, pair.left.labels == cls, pair.right.labels == cls}, T_map_cam};
   }
 
-  static world::Scene* scene_;
-  static world::Renderer* renderer_;
-  static StereoCamera* rig_;
   static std::pair<CameraInfo, CameraInfo>* info_;
   static std::string master_;
   std::string folder_;
 };
 
-world::Scene* DepotMapTest::scene_ = nullptr;
-world::Renderer* DepotMapTest::renderer_ = nullptr;
-StereoCamera* DepotMapTest::rig_ = nullptr;
 std::pair<CameraInfo, CameraInfo>* DepotMapTest::info_ = nullptr;
 std::string DepotMapTest::master_;
 
@@ -118,7 +106,7 @@ TEST_F(DepotMapTest, LoadsWhatWasSaved) {
   EXPECT_EQ(map->references[1].info_left.width, 612);
   ASSERT_EQ(map->tubes.size(), 1u);
   EXPECT_EQ(map->tubes[0].id, "3");
-  EXPECT_LT(poseDistance(map->tubes[0].T_map_tube, *scene_->T_map_tube).translation_m, 1e-12);
+  EXPECT_LT(poseDistance(map->tubes[0].T_map_tube, *depot().scene.T_map_tube).translation_m, 1e-12);
   const auto im = loadReferenceImages(*map, map->references[0]);
   ASSERT_TRUE(im.ok()) << im.error();
   EXPECT_EQ(im->mask_left.type(), CV_8UC1);
@@ -225,10 +213,11 @@ TEST_F(DepotMapTest, LocalizesTheFetchCameraAndTheTubeWithAndWithoutAPrior) {
   // The Fetch camera 1.1 m south-south-west of the tube, 1.4 m high: nearest to ref1 (south).
   const auto [obs, T_map_fetch] = fetchView({-0.25, -1.05, 1.4});
   EXPECT_EQ(localizer->nearestReference(T_map_fetch), 1u);
-  const Pose truth = T_map_fetch.inverse() * *scene_->T_map_tube;
+  const Pose truth = T_map_fetch.inverse() * *depot().scene.T_map_tube;
 
   for (const bool with_prior : {false, true}) {
-    const auto loc = with_prior ? localizer->localize(*rig_, obs, T_map_fetch) : localizer->localize(*rig_, obs);
+    const auto loc =
+        with_prior ? localizer->localize(depot().rig, obs, T_map_fetch) : localizer->localize(depot().rig, obs);
     ASSERT_TRUE(loc.ok()) << loc.error();
     EXPECT_EQ(map->references[loc->reference].id, "ref1");
     EXPECT_EQ(loc->attempts.size(), with_prior ? 1u : 3u);
@@ -240,7 +229,7 @@ TEST_F(DepotMapTest, LocalizesTheFetchCameraAndTheTubeWithAndWithoutAPrior) {
                 1e3 * std::sqrt(tube.covariance.bottomRightCorner<3, 3>().trace()));
     EXPECT_LT(error.translation_m, 0.005);
     // The tf chain closes: map -> Fetch camera -> tube is the map's tube.
-    EXPECT_LT(poseDistance(loc->T_map_cam * tube.T_cam_tube, *scene_->T_map_tube).translation_m, 1e-9);
+    EXPECT_LT(poseDistance(loc->T_map_cam * tube.T_cam_tube, *depot().scene.T_map_tube).translation_m, 1e-9);
     EXPECT_GT(tube.covariance.diagonal().minCoeff(), 0.0);
   }
 }
@@ -249,7 +238,7 @@ TEST_F(DepotMapTest, SandOnlyFailsWithEveryReferencesReason) {
   auto localizer = Localizer::create(*loadDepotMap(folder_), {});
   ASSERT_TRUE(localizer.ok()) << localizer.error();
   const auto obs = fetchView({-0.25, -1.05, 1.4}, false).first;
-  const auto loc = localizer->localize(*rig_, obs);
+  const auto loc = localizer->localize(depot().rig, obs);
   ASSERT_FALSE(loc.ok());
   for (const char* id : {"[ref0: ", "[ref1: ", "[ref2: "}) EXPECT_NE(loc.error().find(id), std::string::npos) << id;
   EXPECT_NE(loc.error().find("6 needed"), std::string::npos) << loc.error();
@@ -260,7 +249,7 @@ TEST_F(DepotMapTest, BadObservationsAreRefused) {
   ASSERT_TRUE(localizer.ok()) << localizer.error();
   StereoObservation obs = fetchView({-0.25, -1.05, 1.4}).first;
   obs.right = obs.right(cv::Rect(0, 0, 300, 200)).clone();
-  const auto loc = localizer->localize(*rig_, obs);
+  const auto loc = localizer->localize(depot().rig, obs);
   ASSERT_FALSE(loc.ok());
   EXPECT_NE(loc.error().find("differ in size"), std::string::npos) << loc.error();
   LocalizerOptions bad;

@@ -5,11 +5,11 @@
 
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/tube_localization/stereo_motion.h"
-#include "planetary_perception/world/renderer.h"
-#include "planetary_perception/world/rigs.h"
+#include "rendered_depot.h"
 
 using namespace planetary_perception;
 using namespace planetary_perception::tube_localization;
+using planetary_perception::testing::depot;
 
 namespace {
 
@@ -20,23 +20,12 @@ struct View {
 
 class StereoMotion : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    scene_ = new world::Scene(world::generateScene(world::SceneConfig::depot(true, 3)));
-    renderer_ = new world::Renderer(*scene_);
-    rig_ = new StereoCamera(world::makeStereo(*world::rigSpec("grasshopper"), 0.25));
-  }
-  static void TearDownTestSuite() {
-    delete rig_;
-    delete renderer_;
-    delete scene_;
-  }
-
   /// A view from eye towards the tube, features on rock pixels (or on sand only).
   static View view(const Eigen::Vector3d& eye, bool rocks = true) {
-    const Eigen::Vector3d tube = scene_->T_map_tube->translation();
+    const Eigen::Vector3d tube = depot().scene.T_map_tube->translation();
     View v;
     v.T_map_cam = world::lookAt(eye, tube);
-    const auto pair = renderer_->renderStereo(*rig_, v.T_map_cam, *world::Lighting::lab("all"), {});
+    const auto pair = depot().render(v.T_map_cam);
     const auto mask = [rocks](const cv::Mat& labels) {
       return cv::Mat(rocks ? labels == labels::kRock : labels == labels::kSand);
     };
@@ -44,15 +33,7 @@ class StereoMotion : public ::testing::Test {
         detectStereoFeatures(pair.left.image, pair.right.image, mask(pair.left.labels), mask(pair.right.labels));
     return v;
   }
-
-  static world::Scene* scene_;
-  static world::Renderer* renderer_;
-  static StereoCamera* rig_;
 };
-
-world::Scene* StereoMotion::scene_ = nullptr;
-world::Renderer* StereoMotion::renderer_ = nullptr;
-StereoCamera* StereoMotion::rig_ = nullptr;
 
 double angleDeg(const Pose& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
 
@@ -62,7 +43,7 @@ TEST_F(StereoMotion, SamePairTwiceGivesNoMotion) {
   const View a = view({1.0, -0.6, 1.3});
   const auto matches = circularMatches(a.features, a.features);
   EXPECT_GT(matches.size(), 20u);
-  const auto m = estimateMotion(*rig_, a.features, *rig_, a.features, matches);
+  const auto m = estimateMotion(depot().rig, a.features, depot().rig, a.features, matches);
   ASSERT_TRUE(m.ok()) << m.error();
   EXPECT_LT(m->T_i_j.translation().norm(), 1e-4);
   EXPECT_LT(angleDeg(m->T_i_j), 0.01);
@@ -72,7 +53,7 @@ TEST_F(StereoMotion, SamePairTwiceGivesNoMotion) {
 TEST_F(StereoMotion, RecoversAKnownMotionBetweenViewpoints) {
   const View a = view({1.0, -0.6, 1.3}), b = view({0.85, -0.8, 1.25});
   const auto matches = circularMatches(a.features, b.features);
-  const auto m = estimateMotion(*rig_, a.features, *rig_, b.features, matches);
+  const auto m = estimateMotion(depot().rig, a.features, depot().rig, b.features, matches);
   ASSERT_TRUE(m.ok()) << m.error();
   const Pose truth = a.T_map_cam.inverse() * b.T_map_cam;
   const Pose error = truth.inverse() * m->T_i_j;
@@ -91,16 +72,15 @@ TEST_F(StereoMotion, TooFewMatchesFailWithTheReason) {
   const View a = view({1.0, -0.6, 1.3});
   auto few = circularMatches(a.features, a.features);
   few.resize(5);
-  const auto m = estimateMotion(*rig_, a.features, *rig_, a.features, few);
+  const auto m = estimateMotion(depot().rig, a.features, depot().rig, a.features, few);
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.error().find("5 circular matches"), std::string::npos) << m.error();
   EXPECT_NE(m.error().find("6 needed"), std::string::npos) << m.error();
 }
 
 TEST_F(StereoMotion, PreprocessingChangesTheFeaturesButNeverTheCallersImage) {
-  const Eigen::Vector3d tube = scene_->T_map_tube->translation();
-  const auto pair =
-      renderer_->renderStereo(*rig_, world::lookAt({1.0, -0.6, 1.3}, tube), *world::Lighting::lab("all"), {});
+  const Eigen::Vector3d tube = depot().scene.T_map_tube->translation();
+  const auto pair = depot().render(world::lookAt({1.0, -0.6, 1.3}, tube));
   cv::Mat grey;
   cv::cvtColor(pair.left.image, grey, cv::COLOR_BGR2GRAY);
   const cv::Mat before = grey.clone();
