@@ -50,16 +50,7 @@ class SegmentationNode {
   }
 
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
-    const std::string& e = msg->encoding;
-    const bool supported = e == enc::MONO8 || e == enc::BGR8 || e == enc::RGB8 || e == enc::BGRA8 || e == enc::RGBA8;
-    if (!supported) {
-      ROS_ERROR_THROTTLE(5.0,
-                         "segmentation: dropping image on %s (stamp %.3f): encoding '%s' is not supported "
-                         "(mono8, bgr8, rgb8, bgra8, rgba8)",
-                         sub_.getTopic().c_str(), msg->header.stamp.toSec(), e.c_str());
-      return;
-    }
-    auto image = pp::glue::toCvImage(*msg, e == enc::MONO8 ? enc::MONO8 : enc::BGR8);
+    auto image = pp::glue::toMono8OrBgr8(*msg);
     if (!image) {
       ROS_ERROR_THROTTLE(5.0, "segmentation: dropping image on %s (stamp %.3f): %s", sub_.getTopic().c_str(),
                          msg->header.stamp.toSec(), image.error().c_str());

@@ -237,11 +237,7 @@ class TubeLocalizationNode {
     if (!camera) return fail(msg.BAD_INPUT, "camera_info on " + left_info_.getTopic() + ": " + camera.error());
     tl::StereoObservation obs;
     for (auto [in, out] : {std::pair{&pair.left, &obs.left}, std::pair{&pair.right, &obs.right}}) {
-      const std::string& e = (*in)->encoding;
-      if (e != enc::MONO8 && e != enc::BGR8 && e != enc::RGB8 && e != enc::BGRA8 && e != enc::RGBA8)
-        return fail(msg.BAD_INPUT, "encoding '" + e + "' of " + (in == &pair.left ? left_ : right_).getTopic() +
-                                       " is not supported (mono8, bgr8, rgb8, bgra8, rgba8)");
-      auto image = glue::toCvImage(**in, e == enc::MONO8 ? enc::MONO8 : enc::BGR8);
+      auto image = glue::toMono8OrBgr8(**in);
       if (!image)
         return fail(msg.BAD_INPUT, "image on " + (in == &pair.left ? left_ : right_).getTopic() + ": " + image.error());
       *out = *image;

@@ -117,6 +117,14 @@ Result<cv::Mat> toCvImage(const sensor_msgs::Image& msg, const std::string& enco
   }
 }
 
+Result<cv::Mat> toMono8OrBgr8(const sensor_msgs::Image& msg) {
+  namespace enc = sensor_msgs::image_encodings;
+  const std::string& e = msg.encoding;
+  if (e != enc::MONO8 && e != enc::BGR8 && e != enc::RGB8 && e != enc::BGRA8 && e != enc::RGBA8)
+    return Result<cv::Mat>::failure("encoding '" + e + "' is not supported (mono8, bgr8, rgb8, bgra8, rgba8)");
+  return toCvImage(msg, e == enc::MONO8 ? enc::MONO8 : enc::BGR8);
+}
+
 sensor_msgs::Image toImageMsg(const cv::Mat& image, const std::string& encoding, const std_msgs::Header& header) {
   sensor_msgs::Image msg;
   cv_bridge::CvImage(header, encoding, image).toImageMsg(msg);

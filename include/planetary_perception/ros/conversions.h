@@ -52,6 +52,9 @@ sensor_msgs::CameraInfo toCameraInfoMsg(const CameraInfo& info, const std_msgs::
 /// The Mat shares no memory with the message. Fails with cv_bridge's reason on an unsupported
 /// encoding or a malformed message (data size not matching step * height).
 Result<cv::Mat> toCvImage(const sensor_msgs::Image& msg, const std::string& encoding = "");
+/// A camera image as the perception nodes take it: mono8 stays mono8, bgr8 / rgb8 / bgra8 / rgba8
+/// become bgr8; any other encoding (e.g. mono16, bayer) fails naming it and the ones accepted.
+Result<cv::Mat> toMono8OrBgr8(const sensor_msgs::Image& msg);
 sensor_msgs::Image toImageMsg(const cv::Mat& image, const std::string& encoding, const std_msgs::Header& header);
 
 // ---- point clouds ------------------------------------------------------------------------------

@@ -100,6 +100,19 @@ TEST(Conversions, MalformedImagesFailWithAReason) {
   EXPECT_FALSE(toCvImage(msg, "bgr8").ok());
 }
 
+TEST(Conversions, CameraImagesBecomeMono8OrBgr8) {
+  cv::Mat rgb(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));
+  auto bgr = toMono8OrBgr8(toImageMsg(rgb, "rgb8", {}));
+  ASSERT_TRUE(bgr.ok()) << bgr.error();
+  EXPECT_EQ(bgr->at<cv::Vec3b>(0, 0), cv::Vec3b(30, 20, 10));
+  auto mono = toMono8OrBgr8(toImageMsg(cv::Mat::zeros(2, 3, CV_8UC1), "mono8", {}));
+  ASSERT_TRUE(mono.ok());
+  EXPECT_EQ(mono->type(), CV_8UC1);
+  auto deep = toMono8OrBgr8(toImageMsg(cv::Mat::zeros(2, 3, CV_16UC1), "mono16", {}));
+  ASSERT_FALSE(deep.ok());
+  EXPECT_NE(deep.error().find("encoding 'mono16' is not supported (mono8, bgr8"), std::string::npos) << deep.error();
+}
+
 TEST(Conversions, PointCloudRoundTrip) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (int i = 0; i < 5; ++i) {
