@@ -4,6 +4,7 @@
 // full ~result and a ~matches image; tf: the depot map's frames, and the estimate as map -> odom
 // (or map -> base_link); service ~localize.
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -337,8 +338,15 @@ class TubeLocalizationNode {
 
   /// The reference's left image beside the Fetch left image, inliers joined by lines.
   void publishMatches(const tl::Localization& loc, const cv::Mat& fetch_left, const std_msgs::Header& header) {
-    auto ref = tl::loadReferenceImages(localizer_->map(), localizer_->map().references[loc.reference]);
-    if (!ref) return;
+    cv::Mat& reference_left = reference_left_[loc.reference];  // read once per reference
+    if (reference_left.empty()) {
+      auto ref = tl::loadReferenceImages(localizer_->map(), localizer_->map().references[loc.reference]);
+      if (!ref) {
+        ROS_ERROR_THROTTLE(10.0, "tube_localization: no ~matches image: %s", ref.error().c_str());
+        return;
+      }
+      reference_left = ref->left;
+    }
     const auto bgr = [](const cv::Mat& m) {
       cv::Mat out;
       if (m.channels() == 1)
@@ -347,7 +355,7 @@ class TubeLocalizationNode {
         out = m.clone();
       return out;
     };
-    const cv::Mat a = bgr(ref->left), b = bgr(fetch_left);
+    const cv::Mat a = bgr(reference_left), b = bgr(fetch_left);
     const int h = std::max(a.rows, b.rows);
     cv::Mat canvas(h, a.cols + b.cols, CV_8UC3, cv::Scalar::all(0));
     a.copyTo(canvas(cv::Rect(0, 0, a.cols, a.rows)));
@@ -391,6 +399,7 @@ class TubeLocalizationNode {
   tl::TubeLocalizationConfig cfg_;
   std::unique_ptr<tl::Localizer> localizer_;
   std::unique_ptr<pp::segmentation::Segmenter> segmenter_;
+  std::map<std::size_t, cv::Mat> reference_left_;  ///< for ~matches
   int rock_index_ = -1;
   image_transport::ImageTransport it_;
   image_transport::SubscriberFilter left_, right_, mask_left_, mask_right_;

@@ -132,7 +132,12 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   const auto& f = fixture();
   tf2_ros::Buffer buffer;  // listening before the estimate is broadcast
   tf2_ros::TransformListener listener(buffer);
+  std::vector<sensor_msgs::Image> matches;  // drawn only while someone listens
+  ros::Subscriber matches_sub = ros::NodeHandle().subscribe<sensor_msgs::Image>(
+      "tube_localization/matches", 2, [&](const sensor_msgs::ImageConstPtr& m) { matches.push_back(*m); });
   FetchPublisher pub;
+  const ros::WallTime listening = ros::WallTime::now() + ros::WallDuration(10);
+  while (matches_sub.getNumPublishers() == 0 && ros::WallTime::now() < listening) ros::WallDuration(0.05).sleep();
   const ros::Time stamp = nextStamp();
   pub.publish(stamp, f.left, f.right, info(true), info(false));
   const auto result = pub.resultAt(stamp);
@@ -161,6 +166,14 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   ASSERT_FALSE(pub.tube_poses_.empty());
   EXPECT_EQ(pub.tube_poses_.back().header.frame_id, kLeftFrame);
   EXPECT_LT((pp::glue::toPose(pub.tube_poses_.back().pose.pose).translation() - estimate.translation()).norm(), 1e-9);
+
+  // ~matches: the reference's left image beside the Fetch one, with the pair's header.
+  while (matches.empty() && ros::WallTime::now() < until + ros::WallDuration(5))
+    ros::spinOnce(), ros::WallDuration(0.02).sleep();
+  ASSERT_FALSE(matches.empty());
+  EXPECT_EQ(matches.back().encoding, "bgr8");
+  EXPECT_EQ(matches.back().width, 2u * static_cast<unsigned>(f.left.cols));
+  EXPECT_EQ(matches.back().header.stamp, stamp);
 
   // tf: the Fetch camera to tube_<id> is the estimate; the map's frames are the depot map's.
   const std::string tube_frame = "tube_" + result->tubes[0].id;
