@@ -19,6 +19,7 @@ find_package(catkin REQUIRED COMPONENTS
   image_transport
   message_filters
   message_generation
+  nav_msgs
   pcl_conversions
   rosbag
   roscpp
@@ -60,14 +61,15 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization
-    ${PROJECT_NAME}_world
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
+    ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib_msgs
     cv_bridge
     geometry_msgs
     image_transport
     message_runtime
+    nav_msgs
     pcl_conversions
     rosbag
     roscpp
@@ -86,7 +88,7 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common segmentation tube_localization world)
+set(PP_MODULES common segmentation skyline_localization tube_localization world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
@@ -108,6 +110,18 @@ add_library(${PROJECT_NAME}_segmentation
   src/segmentation/segmenter.cpp
 )
 target_link_libraries(${PROJECT_NAME}_segmentation PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} yaml-cpp)
+
+# Skyline global localization: DEM panoramas, skyline delineation, matching on a candidate grid.
+add_library(${PROJECT_NAME}_skyline_localization
+  src/skyline_localization/database.cpp
+  src/skyline_localization/delineation.cpp
+  src/skyline_localization/dem.cpp
+  src/skyline_localization/matching.cpp
+  src/skyline_localization/panorama.cpp
+  src/skyline_localization/queries.cpp
+)
+target_link_libraries(${PROJECT_NAME}_skyline_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} GDAL::GDAL
+  Threads::Threads yaml-cpp)
 
 # Terrain-relative tube localization: circular stereo matching on rocks, relative pose.
 add_library(${PROJECT_NAME}_tube_localization
@@ -147,13 +161,16 @@ target_link_libraries(${PROJECT_NAME}_ros PUBLIC
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # ---- nodes ---------------------------------------------------------------------------------------
-set(PP_NODES demo_report depot_publisher rover_frames segmentation tube_localization)
+set(PP_NODES demo_report depot_publisher rover_frames segmentation skyline_localization skyline_query_publisher
+  tube_localization)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
 target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
 target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
+target_link_libraries(skyline_localization ${PROJECT_NAME}_skyline_localization)
+target_link_libraries(skyline_query_publisher ${PROJECT_NAME}_skyline_localization)
 target_link_libraries(tube_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
@@ -166,12 +183,20 @@ foreach(tool depot_map_build tube_localization_eval)
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 endforeach()
+add_executable(skyline_database_build tools/skyline_database_build.cpp)
+target_link_libraries(skyline_database_build ${PROJECT_NAME}_skyline_localization)
+foreach(tool skyline_render_queries skyline_localization_eval)
+  add_executable(${tool} tools/${tool}.cpp)
+  target_link_libraries(${tool} ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
+endforeach()
 add_executable(segmentation_eval tools/segmentation_eval.cpp)
 target_link_libraries(segmentation_eval ${PROJECT_NAME}_segmentation)
 
 # Benchmarks (make bench).
 add_executable(segmentation_bench bench/segmentation_bench.cpp)
 target_link_libraries(segmentation_bench ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
+add_executable(skyline_localization_bench bench/skyline_localization_bench.cpp)
+target_link_libraries(skyline_localization_bench ${PROJECT_NAME}_skyline_localization)
 add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
 target_link_libraries(tube_localization_bench ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
@@ -185,11 +210,12 @@ foreach(tool ${PP_ROS_TOOLS})
 endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval tube_localization_bench tube_localization_eval world_bench)
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval skyline_database_build
+  skyline_localization_bench skyline_localization_eval skyline_render_queries tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
   ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -229,9 +255,18 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/tube_localization/test_stereo_motion.cpp)
   target_link_libraries(test_tube_localization ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world gtest_main)
 
+  catkin_add_gtest(test_skyline_localization
+    test/unit/skyline_localization/test_delineation.cpp
+    test/unit/skyline_localization/test_dem.cpp
+    test/unit/skyline_localization/test_matching.cpp
+    test/unit/skyline_localization/test_panorama.cpp
+  )
+  target_link_libraries(test_skyline_localization ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_world gtest_main)
+  target_compile_definitions(test_skyline_localization PRIVATE PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")
+
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
-  target_link_libraries(test_configs ${PROJECT_NAME}_world gtest_main)
+  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
   # No module file includes a ROS header and no module library links a ROS library.
@@ -307,6 +342,40 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_tube_localization_node)
   add_rostest(test/ros/tube_localization.test DEPENDENCIES test_tube_localization_node
     ARGS dataset:=${PP_TEST_TUBE_DEPOT}/captures depot_map:=${PP_TEST_TUBE_DEPOT}/depot_map)
+
+  # A synthetic mountain DEM, its skyline database (1 km x 1 km at 100 m: 121 candidates) and
+  # queries rendered on candidates of the grid (the node's plumbing is under test, not the
+  # matcher's sub-grid accuracy); the span, spacing and camera height are the rostest's args.
+  set(PP_TEST_SKYLINE ${CMAKE_BINARY_DIR}/test_data/skyline)
+  add_custom_command(OUTPUT ${PP_TEST_SKYLINE}/database.skydb
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${PP_TEST_SKYLINE}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PP_TEST_SKYLINE}
+    COMMAND skyline_render_queries --synthetic mountains --seed 7 --save-dem ${PP_TEST_SKYLINE}/dem.tif
+      --out ${PP_TEST_SKYLINE}/queries --count 2 --span-m 800 --grid-spacing-m 100 --width 800 --height 400
+      --camera-height-m 2 --quiet > /dev/null
+    COMMAND skyline_database_build --dem ${PP_TEST_SKYLINE}/dem.tif --out ${PP_TEST_SKYLINE}/database.skydb
+      --centre-x 0 --centre-y 0 --span-m 1000 --spacing-m 100 --camera-height-m 2 --quiet > /dev/null
+    DEPENDS skyline_render_queries skyline_database_build
+    COMMENT "Rendering the skyline test DEM, its database and queries")
+  add_custom_target(pp_test_skyline DEPENDS ${PP_TEST_SKYLINE}/database.skydb)
+  add_executable(test_skyline_localization_node EXCLUDE_FROM_ALL test/ros/test_skyline_localization.cpp)
+  target_link_libraries(test_skyline_localization_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
+    ${PROJECT_NAME}_skyline_localization)
+  target_compile_definitions(test_skyline_localization_node PRIVATE
+    SKYLINE_LOCALIZATION_BIN="$<TARGET_FILE:skyline_localization>")
+  add_dependencies(test_skyline_localization_node skyline_localization pp_test_skyline)
+  add_dependencies(tests test_skyline_localization_node)
+  add_rostest(test/ros/skyline_localization.test DEPENDENCIES test_skyline_localization_node
+    ARGS data:=${PP_TEST_SKYLINE})
+  add_executable(test_skyline_query_publisher_node EXCLUDE_FROM_ALL test/ros/test_skyline_query_publisher.cpp)
+  target_link_libraries(test_skyline_query_publisher_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
+    ${PROJECT_NAME}_skyline_localization)
+  target_compile_definitions(test_skyline_query_publisher_node PRIVATE
+    SKYLINE_QUERY_PUBLISHER_BIN="$<TARGET_FILE:skyline_query_publisher>")
+  add_dependencies(test_skyline_query_publisher_node skyline_query_publisher skyline_localization pp_test_skyline)
+  add_dependencies(tests test_skyline_query_publisher_node)
+  add_rostest(test/ros/skyline_query_publisher.test DEPENDENCIES test_skyline_query_publisher_node
+    ARGS data:=${PP_TEST_SKYLINE})
 
   # The shipped models against their recorded scores, on slices of their synthetic test sets (same
   # generators and seeds as in models/README.md) and on the real data in ../shared/data.

@@ -43,8 +43,9 @@ test: build
 	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log \
 	  --expected $$($(MAKE) -s -C $(WS)/build/$(PKG) help | grep -cE '_run_tests_$(PKG)_(gtest|rostest)_')
 
-DEMO_DATA := $(ROOT)/data/demo_depot_map/depot_map.yaml
-$(DEMO_DATA):
+# The depot (and its map) and the skyline DEM with its queries; make_demo_data.sh makes what is missing.
+DEMO_DATA := $(ROOT)/data/demo_depot_map/depot_map.yaml $(ROOT)/data/demo_skyline/queries/queries.yaml
+$(DEMO_DATA) &:
 	bash $(ROOT)/scripts/make_demo_data.sh $(WS)/devel/lib/$(PKG) $(ROOT)/data
 
 # roslaunch exits 0 whatever its nodes did: demo_report's last line says whether the demo worked.
@@ -53,12 +54,30 @@ demo: build
 	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
 	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
 
-# BENCH_GRID=quick renders 80 capture-grid pairs instead of all 1,040.
+# BENCH_GRID=quick renders 80 capture-grid pairs instead of all 1,040; SKYLINE_QUERIES sets the
+# number of skyline queries rendered on the real SRTM DEM (about 3 s each).
 BENCH_GRID ?= full
+SKYLINE_QUERIES ?= 100
+SHARED_DATA ?= $(abspath $(ROOT)/../shared/data)
+SRTM := $(SHARED_DATA)/srtm_indian_peaks_small/SRTMGL3_40.09_-105.55_40.21_-105.35.asc
+FLAT := $(SHARED_DATA)/hydrosheds_fort_worth/dem.tif
+SKYLINE_EVAL := $(WS)/devel/lib/$(PKG)/skyline_localization_eval --view-horizon-m 20000 --quiet
 bench: build
 	$(WS)/devel/lib/$(PKG)/segmentation_bench --models $(ROOT)/models
 	$(WS)/devel/lib/$(PKG)/tube_localization_bench
 	$(WS)/devel/lib/$(PKG)/world_bench --grid $(BENCH_GRID)
+	$(WS)/devel/lib/$(PKG)/skyline_localization_bench --data $(SHARED_DATA)
+	@if [ -f $(SRTM) ] && [ -f $(FLAT) ]; then \
+	  echo "skyline: SRTM Indian Peaks, $(SKYLINE_QUERIES) rendered queries, exact sky masks"; \
+	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --out $(WS)/bench/skyline_srtm; \
+	  echo "skyline: the same, 90-degree camera"; \
+	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --hfov-deg 90 --out $(WS)/bench/skyline_srtm_wide; \
+	  echo "skyline: SRTM, 30 of the queries, sky masks from the segmentation model"; \
+	  $(SKYLINE_EVAL) --dem $(SRTM) --render 30 --seed 1 --mask model --model $(ROOT)/models/sky_terrain.onnx \
+	    --snap-px 20 --out $(WS)/bench/skyline_srtm_model; \
+	  echo "skyline: flat HydroSHEDS Fort Worth, 20 rendered queries (all should be rejected)"; \
+	  $(SKYLINE_EVAL) --dem $(FLAT) --render 20 --seed 3 --out $(WS)/bench/skyline_flat; \
+	else echo "skyline evaluation skipped: no SRTM / HydroSHEDS DEM in $(SHARED_DATA)"; fi
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

@@ -29,6 +29,7 @@
   <depend>diagnostic_updater</depend>
   <depend>message_filters</depend>
   <depend>image_transport</depend>
+  <depend>nav_msgs</depend>
   <depend>pcl_conversions</depend>
 
   <depend>eigen</depend>

@@ -25,3 +25,9 @@ timeout_s: 15.0
 tube_topics:
   - topic: tube_localization/result
     ground_truth_frame: fetch_camera_ground_truth
+# The skyline localization of skyline_query_publisher's query on the synthetic mountain DEM; the
+# wait covers the database build at start-up.
+skyline_topics:
+  - topic: skyline_localization/fix
+    ground_truth_frame: skyline_camera_ground_truth
+    timeout_s: 120.0

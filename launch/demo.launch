@@ -3,8 +3,28 @@
        headless:=true (make demo) runs without rviz. -->
   <arg name="headless" default="false"/>
   <arg name="dataset" default="$(find planetary_perception)/data/demo_depot"/>
+  <arg name="skyline_data" default="$(find planetary_perception)/data/demo_skyline"/>
   <include file="$(find planetary_perception)/launch/pipeline.launch">
     <arg name="publish_map_frames" value="false"/>
+    <!-- The skyline camera is skyline_query_publisher's (a query rendered on the synthetic
+         mountain DEM, with its exact sky mask): not on the rover's tree. -->
+    <arg name="skyline_camera" value="skyline_camera"/>
+    <arg name="skyline_dem" value="$(arg skyline_data)/dem.tif"/>
+    <arg name="skyline_database" value="$(arg skyline_data)/database.skydb"/>
+    <arg name="skyline_segmentation" value="false"/>
+    <arg name="skyline_sky_mask" value="skyline_camera/sky_mask"/>
+  </include>
+  <!-- The demo DEM is 8 km wide: the database must see as far as the images do (the node builds
+       data/demo_skyline/database.skydb at its first start). -->
+  <group ns="skyline_localization">
+    <param name="render/view_horizon_m" value="12000"/>
+    <!-- One localization every 5 s of images (each takes a second or two): CPU for the rest. -->
+    <param name="min_period_s" value="5.0"/>
+  </group>
+  <include file="$(find planetary_perception)/launch/skyline_query_publisher.launch">
+    <arg name="queries" value="$(arg skyline_data)/queries"/>
+    <arg name="dem" value="$(arg skyline_data)/dem.tif"/>
+    <arg name="camera" value="skyline_camera"/>
   </include>
   <include file="$(find planetary_perception)/launch/depot_publisher.launch">
     <arg name="dataset" value="$(arg dataset)"/>

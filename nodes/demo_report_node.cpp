@@ -10,6 +10,7 @@
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "planetary_perception/SkylineFix.h"
 #include "planetary_perception/TubeLocalization.h"
 #include "planetary_perception/common/demo_report_config.h"
 #include "planetary_perception/common/frames.h"
@@ -113,6 +114,53 @@ int main(int argc, char** argv) {
                     pp::frames::tube(tube.id).c_str(), t.x(), t.y(), t.z(), g.x(), g.y(), g.z(), 1e3 * (t - g).norm(),
                     1e3 * sigma);
       }
+    }
+    for (const auto& skyline : cfg.skyline_topics) {
+      // Rejected fixes (or none while the database is built) until an accepted one, or the timeout.
+      // One subscription (the topic is latched: waiting anew would get the same rejected fix).
+      planetary_perception::SkylineFixConstPtr fix;
+      ros::Subscriber sub = nh.subscribe<planetary_perception::SkylineFix>(
+          skyline.topic, 10, [&fix](const planetary_perception::SkylineFixConstPtr& m) {
+            if (!(fix && fix->accepted)) fix = m;
+          });
+      const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(skyline.timeout_s);
+      while (ros::ok() && !(fix && fix->accepted) && ros::WallTime::now() < until) {
+        ros::spinOnce();
+        ros::WallDuration(0.05).sleep();
+      }
+      sub.shutdown();
+      const std::string name = nh.resolveName(skyline.topic);
+      if (!fix || !fix->accepted) {
+        std::printf("\n%s: MISSING (no accepted fix within %.0f s%s%s)\n", name.c_str(), skyline.timeout_s,
+                    fix ? "; last: " : "", fix ? fix->message.c_str() : "");
+        ++missing;
+        continue;
+      }
+      std::printf("\n%s: %s (%.2f s)\n", name.c_str(), fix->message.c_str(), fix->processing_time_s);
+      const auto& p = fix->pose.pose.position;
+      const double sigma_m = std::sqrt(fix->pose.covariance[0] + fix->pose.covariance[7]);
+      const double sigma_deg = std::sqrt(fix->pose.covariance[35]) * 180.0 / M_PI;
+      auto truth = pp::glue::lookupTransform(buffer, fix->header.frame_id, skyline.ground_truth_frame,
+                                             fix->header.stamp, ros::Duration(cfg.timeout_s));
+      if (!truth) {
+        std::printf("  camera in %s: %.1f %.1f %.1f m, heading %.2f deg   ground truth MISSING: %s\n",
+                    fix->header.frame_id.c_str(), p.x, p.y, p.z, fix->heading_rad * 180.0 / M_PI,
+                    truth.error().c_str());
+        ++missing;
+        continue;
+      }
+      const Eigen::Vector3d g = truth->translation();
+      const Eigen::Vector3d axis = truth->linear() * Eigen::Vector3d::UnitX();
+      const double true_heading = std::atan2(axis.y(), axis.x());
+      const double heading_error_deg =
+          std::abs(std::remainder(fix->heading_rad - true_heading, 2 * M_PI)) * 180.0 / M_PI;
+      std::printf(
+          "  camera in %s: x y [m], heading [deg], estimate against ground truth (%s)\n"
+          "  fix %9.1f %9.1f %8.2f   truth %9.1f %9.1f %8.2f   error %.1f m (1-sigma %.1f m), heading %.2f deg "
+          "(1-sigma %.2f deg); skyline range %.0f m\n",
+          fix->header.frame_id.c_str(), skyline.ground_truth_frame.c_str(), p.x, p.y, fix->heading_rad * 180.0 / M_PI,
+          g.x(), g.y(), true_heading * 180.0 / M_PI, std::hypot(p.x - g.x(), p.y - g.y()), sigma_m, heading_error_deg,
+          sigma_deg, fix->skyline_range_m);
     }
     std::printf("\n");
     if (missing == 0)

@@ -3,7 +3,7 @@
 # bytes), each part only when it is missing. Called by `make demo`.
 #   usage: bash scripts/make_demo_data.sh DEVEL_LIB_DIR DATA_DIR
 set -euo pipefail
-bin=${1:?devel lib folder with world_capture_grid and depot_map_build}
+bin=${1:?devel lib folder with world_capture_grid, depot_map_build and skyline_render_queries}
 data=${2:?data folder}
 if [[ ! -f $data/demo_depot/index.yaml ]]; then
   tmp="$data/.demo_depot.tmp"
@@ -23,4 +23,17 @@ if [[ ! -f $data/demo_depot_map/depot_map.yaml ]]; then
   "$bin/depot_map_build" --data "$data/demo_depot" --out "$tmp" --density dense --light all \
     --rig grasshopper --distances 1 --heights 1.6 > /dev/null
   mv "$tmp" "$data/demo_depot_map"
+fi
+if [[ ! -f $data/demo_skyline/queries/queries.yaml ]]; then
+  tmp="$data/.demo_skyline.tmp"
+  rm -rf "$tmp"
+  mkdir -p "$tmp"
+  # A synthetic mountain DEM, 8 km at 40 m, and 4 queries (640x320, 60 deg) off the candidate grid
+  # within 600 m of its centre; seed 15: queries 0 to 2 give accepted fixes within 7 m (3 has a
+  # near skyline and is rejected). skyline_localization builds database.skydb at its first start.
+  "$bin/skyline_render_queries" --synthetic mountains --size-m 8000 --dem-cell-m 40 --relief-m 400 --seed 15 \
+    --save-dem "$tmp/dem.tif" --out "$tmp/queries" --count 4 --width 640 --height 320 --span-m 1200 --quiet \
+    > /dev/null
+  rm -rf "$data/demo_skyline"
+  mv "$tmp" "$data/demo_skyline"
 fi

@@ -352,7 +352,7 @@ RenderedImage Renderer::render(const PinholeCamera& cam, const Pose& T_map_cam, 
       if (obj >= 0) {
         z = 1.0 / r.key[i];
         p = eye + ray * z;
-      } else if (ray.z() < -1e-9 && (plane_z - eye.z()) / ray.z() > 0) {
+      } else if (opt.plain_beyond_terrain && ray.z() < -1e-9 && (plane_z - eye.z()) / ray.z() > 0) {
         // Beyond the modelled terrain: a flat plain of sand to the horizon.
         z = (plane_z - eye.z()) / ray.z();
         p = eye + ray * z;

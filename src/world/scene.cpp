@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -535,6 +536,25 @@ Scene generateScene(const SceneConfig& cfg) {
   scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(g.x0_m, g.y0_m, zmin), Eigen::Vector3d(g.xMax(), g.yMax(), zmax));
   for (const auto& o : scene.objects)
     for (const auto& v : o.mesh.vertices) scene.bounds.extend(v.cast<double>());
+  return scene;
+}
+
+Scene terrainScene(Heightfield ground, std::uint64_t seed) {
+  Scene scene;
+  scene.config.seed = seed;
+  scene.config.tube = false;
+  scene.config.size_x_m = ground.xMax() - ground.x0_m;
+  scene.config.size_y_m = ground.yMax() - ground.y0_m;
+  scene.config.resolution_m = ground.resolution_m;
+  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+  for (float z : ground.z)
+    if (std::isfinite(z)) zmin = std::min(zmin, z), zmax = std::max(zmax, z);
+  if (!std::isfinite(zmin)) zmin = zmax = 0.0f;
+  for (float& z : ground.z)
+    if (!std::isfinite(z)) z = zmin;
+  scene.ground = std::move(ground);
+  const Heightfield& g = scene.ground;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(g.x0_m, g.y0_m, zmin), Eigen::Vector3d(g.xMax(), g.yMax(), zmax));
   return scene;
 }
 

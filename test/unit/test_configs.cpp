@@ -10,8 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "planetary_perception/common/demo_report_config.h"
+#include "planetary_perception/common/skyline_query_publisher_config.h"
 #include "planetary_perception/common/static_frames.h"
 #include "planetary_perception/segmentation/segmentation_config.h"
+#include "planetary_perception/skyline_localization/skyline_localization_config.h"
 #include "planetary_perception/tube_localization/tube_localization_config.h"
 #include "planetary_perception/world/depot_publisher_config.h"
 
@@ -28,6 +30,8 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"depot_publisher", [](ConfigReader& r) { world::DepotPublisherConfig::fromConfig(r); }},
       {"segmentation", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
       {"segmentation_sky", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
+      {"skyline_localization", [](ConfigReader& r) { skyline::SkylineLocalizationConfig::fromConfig(r); }},
+      {"skyline_query_publisher", [](ConfigReader& r) { SkylineQueryPublisherConfig::fromConfig(r); }},
       {"tube_localization", [](ConfigReader& r) { tube_localization::TubeLocalizationConfig::fromConfig(r); }},
   };
   return m;
@@ -38,6 +42,8 @@ const std::map<std::string, std::string> kLaunchParameters{
     {"depot_publisher", "dataset: /launch/sets/this"},
     {"segmentation", "model: /launch/sets/this.onnx"},
     {"segmentation_sky", "model: /launch/sets/this.onnx"},
+    {"skyline_localization", "{dem: /launch/sets/this.tif, database: /launch/sets/this.skydb}"},
+    {"skyline_query_publisher", "{queries: /launch/sets/this, dem: /launch/sets/this.tif}"},
     {"tube_localization", "{depot_map: /launch/sets/this, segmentation_model: m.onnx}"}};
 
 void loadFile(const fs::path& file, const std::string& loader) {
@@ -83,6 +89,61 @@ TEST(ShippedConfigs, EveryFileLoads) {
       ADD_FAILURE() << e.what();
     }
   }
+}
+
+// config/skyline_localization.yaml lists every parameter with the struct's default: the file and
+// the struct must not drift apart as the library's defaults change.
+TEST(ShippedConfigs, SkylineLocalizationFileHoldsTheStructDefaults) {
+  YAML::Node node = YAML::LoadFile((kRoot / "config" / "skyline_localization.yaml").string());
+  for (const auto& kv : YAML::Load(kLaunchParameters.at("skyline_localization"))) node[kv.first] = kv.second;
+  ConfigReader r(node);
+  const auto file = skyline::SkylineLocalizationConfig::fromConfig(r);
+  r.finish();
+  const skyline::SkylineLocalizationConfig d;
+#define PP_EXPECT_DEFAULT(field) EXPECT_EQ(file.field, d.field) << #field
+  PP_EXPECT_DEFAULT(dem_options.projection);
+  PP_EXPECT_DEFAULT(dem_options.source_crs);
+  PP_EXPECT_DEFAULT(dem_options.cell_m);
+  PP_EXPECT_DEFAULT(build_database_if_missing);
+  EXPECT_TRUE(file.grid == d.grid) << "grid";
+  EXPECT_TRUE(file.render == d.render) << "render";
+  PP_EXPECT_DEFAULT(render.planet_radius_m);
+  PP_EXPECT_DEFAULT(mask_type);
+  PP_EXPECT_DEFAULT(sky_label);
+  PP_EXPECT_DEFAULT(orientation_source);
+  PP_EXPECT_DEFAULT(gravity_frame);
+  PP_EXPECT_DEFAULT(camera_pitch_deg);
+  PP_EXPECT_DEFAULT(camera_roll_deg);
+  PP_EXPECT_DEFAULT(tf_timeout_s);
+  PP_EXPECT_DEFAULT(dem_frame);
+  PP_EXPECT_DEFAULT(localize_every_image);
+  PP_EXPECT_DEFAULT(min_period_s);
+  PP_EXPECT_DEFAULT(queue_size);
+  PP_EXPECT_DEFAULT(max_interval_s);
+  PP_EXPECT_DEFAULT(delineation.dbscan);
+  PP_EXPECT_DEFAULT(delineation.dbscan_eps_px);
+  PP_EXPECT_DEFAULT(delineation.dbscan_min_points);
+  PP_EXPECT_DEFAULT(delineation.confidence_window_deg);
+  PP_EXPECT_DEFAULT(delineation.confidence_full_contrast);
+  PP_EXPECT_DEFAULT(matching.coarse_factor);
+  PP_EXPECT_DEFAULT(matching.coarse_minima);
+  PP_EXPECT_DEFAULT(matching.min_confidence);
+  PP_EXPECT_DEFAULT(matching.min_points);
+  PP_EXPECT_DEFAULT(matching.subgrid);
+  PP_EXPECT_DEFAULT(matching.high_score);
+  PP_EXPECT_DEFAULT(matching.ambiguity_radius_m);
+  PP_EXPECT_DEFAULT(matching.max_ambiguity);
+  PP_EXPECT_DEFAULT(matching.max_spread_m);
+  PP_EXPECT_DEFAULT(matching.max_rmse_deg);
+  PP_EXPECT_DEFAULT(matching.min_relief_deg);
+  PP_EXPECT_DEFAULT(matching.threads);
+  PP_EXPECT_DEFAULT(refine.levels);
+  PP_EXPECT_DEFAULT(refine.candidates);
+  PP_EXPECT_DEFAULT(refine.half);
+  PP_EXPECT_DEFAULT(refine.reach);
+  PP_EXPECT_DEFAULT(refine.min_skyline_range_m);
+  PP_EXPECT_DEFAULT(refine.threads);
+#undef PP_EXPECT_DEFAULT
 }
 
 TEST(ShippedConfigs, EveryTopLevelKeyIsInTheReadme) {

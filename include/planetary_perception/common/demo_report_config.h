@@ -30,6 +30,15 @@ struct DemoReportConfig {
     std::string ground_truth_frame;
   };
   std::vector<TubeTopic> tube_topics;
+  /// SkylineFix topics: the first accepted fix printed with its position and heading errors
+  /// against ground_truth_frame (the camera's true pose on the DEM: x, y and yaw = heading),
+  /// waiting at most timeout_s for it (the localization builds its database at start-up).
+  struct SkylineTopic {
+    std::string topic;
+    std::string ground_truth_frame;
+    double timeout_s = 90.0;
+  };
+  std::vector<SkylineTopic> skyline_topics;
   double timeout_s = 10.0;  ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
@@ -58,6 +67,13 @@ struct DemoReportConfig {
       t.require("topic", topic.topic, nonEmpty());
       t.require("ground_truth_frame", topic.ground_truth_frame, frameId());
       c.tube_topics.push_back(topic);
+    }
+    for (ConfigReader& t : r.list("skyline_topics")) {
+      SkylineTopic topic;
+      t.require("topic", topic.topic, nonEmpty());
+      t.require("ground_truth_frame", topic.ground_truth_frame, frameId());
+      t.read("timeout_s", topic.timeout_s, positive<double>());
+      c.skyline_topics.push_back(topic);
     }
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;

@@ -1,6 +1,9 @@
 // The frame tree of the suite, in one place (REP 103 axes, REP 105 frames).
 //
 //   dem                                  local ENU of a digital elevation model (skyline fixes)
+//   └── skyline_camera_ground_truth      true pose of the demo's skyline query (skyline_query_publisher)
+//   base_footprint                       gravity-aligned (z up): the skyline camera's pitch and roll
+//   └── skyline_camera_optical_frame     the demo's skyline query camera (skyline_query_publisher)
 //   map                                  the Mars 2020 depot map {O} (x east, y north, z up)
 //   ├── m2020_camera_<k>                 reference cameras' left optical frames (static, depot map)
 //   ├── tube_<i>                         sample tubes (static, depot map); x along the tube axis

@@ -55,6 +55,9 @@ struct RenderOptions {
   double read_noise_dn = 1.2;
   double shot_noise = 0.03;  ///< variance of the shot noise per DN of signal
   std::uint64_t noise_seed = 0;
+  /// Rays that miss the modelled terrain below the horizon meet a flat plain (depots, sites);
+  /// false: they see sky, as beyond the edge of a DEM.
+  bool plain_beyond_terrain = true;
 };
 
 struct RenderedImage {

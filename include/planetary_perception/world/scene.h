@@ -132,4 +132,8 @@ struct Scene {
 
 Scene generateScene(const SceneConfig& config);
 
+/// A bare terrain of the given heights (NaN no-data filled with the lowest height), no objects:
+/// a digital elevation model to render views of (skyline queries). config.seed picks its textures.
+Scene terrainScene(Heightfield ground, std::uint64_t seed = 1);
+
 }  // namespace planetary_perception::world

@@ -1,0 +1,2 @@
+# expect: 'database': missing (required)
+dem: /dems/site.tif

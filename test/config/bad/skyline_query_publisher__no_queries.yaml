@@ -1,0 +1,3 @@
+# expect: 'queries': missing (required)
+dem: /data/dem.tif
+index: 0
