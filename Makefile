@@ -61,6 +61,7 @@ SKYLINE_QUERIES ?= 100
 SHARED_DATA ?= $(abspath $(ROOT)/../shared/data)
 SRTM := $(SHARED_DATA)/srtm_indian_peaks_small/SRTMGL3_40.09_-105.55_40.21_-105.35.asc
 FLAT := $(SHARED_DATA)/hydrosheds_fort_worth/dem.tif
+MARSSCAPES := $(SHARED_DATA)/marsscapes_137_1
 SKYLINE_EVAL := $(WS)/devel/lib/$(PKG)/skyline_localization_eval --view-horizon-m 20000 --quiet
 bench: build
 	$(WS)/devel/lib/$(PKG)/segmentation_bench --models $(ROOT)/models
@@ -78,6 +79,14 @@ bench: build
 	  echo "skyline: flat HydroSHEDS Fort Worth, 20 rendered queries (all should be rejected)"; \
 	  $(SKYLINE_EVAL) --dem $(FLAT) --render 20 --seed 3 --out $(WS)/bench/skyline_flat; \
 	else echo "skyline evaluation skipped: no SRTM / HydroSHEDS DEM in $(SHARED_DATA)"; fi
+	@if [ -f $(MARSSCAPES)/137_1.png ]; then \
+	  echo "skyline: MarsScapes 137_1 crops (real), headings against its labelled horizon, model masks"; \
+	  /usr/bin/python3 $(ROOT)/scripts/make_panorama_queries.py --image $(MARSSCAPES)/137_1.png \
+	    --labels $(MARSSCAPES)/137_1_color.png --out $(WS)/bench/marsscapes_queries; \
+	  $(SKYLINE_EVAL) --reference-horizon $(WS)/bench/marsscapes_queries/horizon.csv \
+	    --queries $(WS)/bench/marsscapes_queries --mask model --model $(ROOT)/models/sky_terrain.onnx --snap-px 20 \
+	    --out $(WS)/bench/skyline_marsscapes; \
+	else echo "MarsScapes heading check skipped: no $(MARSSCAPES)"; fi
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

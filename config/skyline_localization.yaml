@@ -19,7 +19,8 @@ render:                          # panoramas of the database (a loaded database 
   camera_height_m: 2.0           # camera above the ground
 mask_type: mask                  # mask (mono8, nonzero = sky: segmentation's mask_sky) | labels
 sky_label: 3                     # value of sky in label images (mask_type labels; common/labels.h)
-orientation_source: tf           # tf (gravity_frame -> the image's frame) | parameters
+orientation_source: tf           # tf (gravity_frame -> the image's frame) | imu (topic imu, mounted by tf) | parameters
+imu_max_age_s: 0.5               # orientation_source imu: the newest orientation may be this far from the image's stamp [s]
 gravity_frame: base_footprint    # a frame whose z is up
 camera_pitch_deg: 0.0            # orientation_source parameters: camera pitch, + up [deg]
 camera_roll_deg: 0.0             # ... and roll [deg]

@@ -12,6 +12,8 @@
   <arg name="sky_model" default="$(find planetary_perception)/models/sky_terrain.onnx"/>
   <!-- The sky mask (mono8, nonzero = sky; or labels with mask_type: labels): segmentation's by default. -->
   <arg name="sky_mask" default="$(arg camera)/segmentation/mask_sky"/>
+  <!-- The IMU (sensor_msgs/Imu with orientation), for orientation_source: imu. -->
+  <arg name="imu" default="imu/data"/>
   <arg name="rviz" default="false"/>
   <include if="$(arg segmentation)" file="$(find planetary_perception)/launch/segmentation.launch">
     <arg name="model" value="$(arg sky_model)"/>
@@ -27,6 +29,7 @@
     <remap from="image" to="$(arg image)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="sky_mask" to="$(arg sky_mask)"/>
+    <remap from="imu" to="$(arg imu)"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz_skyline_localization"
         args="-d $(find planetary_perception)/rviz/skyline_localization.rviz"/>

@@ -24,6 +24,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -184,6 +185,11 @@ class SkylineLocalizationNode {
 
   void subscribe(ros::NodeHandle& nh) {
     const int q = cfg_.queue_size;
+    if (cfg_.orientation_source == "imu")
+      imu_sub_ = nh.subscribe<sensor_msgs::Imu>("imu", 10, [this](const sensor_msgs::ImuConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        imu_ = m;
+      });
     image_sub_.subscribe(it_, "image", q);
     mask_sub_.subscribe(it_, "sky_mask", q);
     info_sub_.subscribe(nh, "camera_info", q);
@@ -275,12 +281,43 @@ class SkylineLocalizationNode {
     if (cfg_.orientation_source == "parameters")
       return R::success(request ? sky::levelledFromOptical(request->pitch_rad, request->roll_rad)
                                 : sky::levelledFromOptical(cfg_.camera_pitch_deg * kDeg, cfg_.camera_roll_deg * kDeg));
+    if (cfg_.orientation_source == "imu") {
+      const auto R_world_optical = imuOrientation(header);
+      if (R_world_optical) return R::success(sky::levelledFromOptical(*R_world_optical));
+      if (!request) return R::failure(R_world_optical.error());
+      *note = "; no IMU orientation, used the request's pitch and roll (" + R_world_optical.error() + ")";
+      return R::success(sky::levelledFromOptical(request->pitch_rad, request->roll_rad));
+    }
     const auto T =
         glue::lookupTransform(tf_, cfg_.gravity_frame, header.frame_id, header.stamp, ros::Duration(cfg_.tf_timeout_s));
     if (T) return R::success(sky::levelledFromOptical(Eigen::Matrix3d(T->linear())));
     if (!request) return R::failure(T.error());
     *note = "; tf failed, used the request's pitch and roll (" + T.error() + ")";
     return R::success(sky::levelledFromOptical(request->pitch_rad, request->roll_rad));
+  }
+
+  /// The optical frame's orientation in the IMU's gravity-aligned frame: the newest IMU
+  /// orientation (within imu_max_age_s of the image) times the camera's mounting from tf.
+  pp::Result<Eigen::Matrix3d> imuOrientation(const std_msgs::Header& header) {
+    using R = pp::Result<Eigen::Matrix3d>;
+    sensor_msgs::ImuConstPtr imu;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      imu = imu_;
+    }
+    if (!imu) return R::failure("no message on " + imu_sub_.getTopic() + " yet");
+    if (imu->orientation_covariance[0] < 0) return R::failure(imu_sub_.getTopic() + " carries no orientation");
+    if (std::abs((imu->header.stamp - header.stamp).toSec()) > cfg_.imu_max_age_s)
+      return R::failure("the newest orientation on " + imu_sub_.getTopic() + " is " +
+                        std::to_string(std::abs((imu->header.stamp - header.stamp).toSec())) +
+                        " s from the image (imu_max_age_s " + std::to_string(cfg_.imu_max_age_s) + ")");
+    const auto mount = glue::lookupTransform(tf_, imu->header.frame_id, header.frame_id, ros::Time(0),
+                                             ros::Duration(cfg_.tf_timeout_s));
+    if (!mount) return R::failure("no mounting of the camera on the IMU: " + mount.error());
+    const Eigen::Quaterniond q(imu->orientation.w, imu->orientation.x, imu->orientation.y, imu->orientation.z);
+    if (std::abs(q.norm() - 1.0) > 1e-3)
+      return R::failure(imu_sub_.getTopic() + ": orientation is not a unit quaternion");
+    return R::success(q.normalized().toRotationMatrix() * mount->linear());
   }
 
   /// Converts, delineates, matches and publishes. Empty only when tf gives no orientation for a
@@ -415,6 +452,8 @@ class SkylineLocalizationNode {
   std::unique_ptr<sky::SkylineMatcher> matcher_;  // it is made
   image_transport::ImageTransport it_;
   image_transport::SubscriberFilter image_sub_, mask_sub_;
+  ros::Subscriber imu_sub_;
+  sensor_msgs::ImuConstPtr imu_;  // newest, under mutex_
   message_filters::Subscriber<CameraInfo> info_sub_;
   std::unique_ptr<message_filters::Synchronizer<Approx3>> sync_;
   ros::Publisher fix_pub_, pose_pub_, score_map_pub_;

@@ -14,6 +14,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -70,19 +71,19 @@ double angleBetween(double a, double b) { return std::abs(std::remainder(a - b, 
 /// Publishes the query (and the static tf of its pitch and roll) and collects what the node says.
 class QueryPublisher {
  public:
-  QueryPublisher() {
+  /// Publishes on camera's topics for the node of that name.
+  explicit QueryPublisher(const std::string& camera = "skyline_camera",
+                          const std::string& node = "skyline_localization") {
     ros::NodeHandle nh;
-    image_ = nh.advertise<sensor_msgs::Image>("skyline_camera/image", 2);
-    mask_ = nh.advertise<sensor_msgs::Image>("skyline_camera/sky_mask", 2);
-    info_ = nh.advertise<sensor_msgs::CameraInfo>("skyline_camera/camera_info", 2);
-    fixes_ =
-        nh.subscribe<SkylineFix>("skyline_localization/fix", 10,
-                                 [this](const planetary_perception::SkylineFixConstPtr& m) { fixes.push_back(*m); });
+    image_ = nh.advertise<sensor_msgs::Image>(camera + "/image", 2);
+    mask_ = nh.advertise<sensor_msgs::Image>(camera + "/sky_mask", 2);
+    info_ = nh.advertise<sensor_msgs::CameraInfo>(camera + "/camera_info", 2);
+    fixes_ = nh.subscribe<SkylineFix>(
+        node + "/fix", 10, [this](const planetary_perception::SkylineFixConstPtr& m) { fixes.push_back(*m); });
     poses_ = nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
-        "skyline_localization/pose", 10,
-        [this](const geometry_msgs::PoseWithCovarianceStampedConstPtr& m) { poses.push_back(*m); });
+        node + "/pose", 10, [this](const geometry_msgs::PoseWithCovarianceStampedConstPtr& m) { poses.push_back(*m); });
     maps_ = nh.subscribe<nav_msgs::OccupancyGrid>(
-        "skyline_localization/score_map", 10, [this](const nav_msgs::OccupancyGridConstPtr& m) { maps.push_back(*m); });
+        node + "/score_map", 10, [this](const nav_msgs::OccupancyGridConstPtr& m) { maps.push_back(*m); });
     // The camera's pitch and roll in tf; its yaw in base_footprint is arbitrary (the heading comes
     // from the match, not from tf).
     const auto& q = fixture().query;
@@ -228,6 +229,33 @@ TEST(SkylineLocalizationNode, AQueryIsLocalizedWithinOneCellOnFixPoseAndScoreMap
   const double cy = map.info.origin.position.y + (best / f.grid.cols() + 0.5) * map.info.resolution;
   EXPECT_LT(std::hypot(cx - f.query.x_m, cy - f.query.y_m), 1.5 * f.grid.spacing_m)
       << "best score-map cell (" << cx << ", " << cy << ")";
+}
+
+TEST(SkylineLocalizationNode, PitchAndRollFromAnImuTopicGiveTheSameFix) {
+  const auto& f = fixture();
+  // The second node (orientation_source imu) listens to its own camera topics.
+  QueryPublisher pub("skyline_camera_imu", "skyline_localization_imu");
+  ros::NodeHandle nh;
+  const ros::Publisher imu = nh.advertise<sensor_msgs::Imu>("imu/data", 10, true);
+  ASSERT_TRUE(pub.waitFor([&] { return imu.getNumSubscribers() > 0; }, 60));
+  // No IMU message yet: the image is skipped, no fix.
+  const ros::Time first = nextStamp();
+  pub.publish(first, f.mask);
+  EXPECT_FALSE(pub.fixAt(first, 3.0)) << "a fix without any IMU orientation";
+  // The IMU in the gravity frame, turned by an arbitrary yaw (the heading comes from the match):
+  // with tf's mounting of the camera on it, the same levelled camera as from tf.
+  const ros::Time stamp = nextStamp();
+  sensor_msgs::Imu m;
+  m.header = pub.header(stamp, kGravityFrame);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()));
+  m.orientation.w = q.w(), m.orientation.x = q.x(), m.orientation.y = q.y(), m.orientation.z = q.z();
+  imu.publish(m);
+  ros::WallDuration(0.3).sleep();
+  pub.publish(stamp, f.mask);
+  const auto fix = pub.fixAt(stamp, 60);
+  ASSERT_TRUE(fix) << "no fix from the IMU node";
+  ASSERT_TRUE(fix->accepted) << fix->message;
+  expectNearTruth(*fix, "imu fix");
 }
 
 TEST(SkylineLocalizationNode, AMaskOfAnotherSizeGivesNoFixAndTheNodeCarriesOn) {

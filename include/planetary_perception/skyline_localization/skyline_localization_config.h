@@ -16,9 +16,12 @@ struct SkylineLocalizationConfig {
   bool build_database_if_missing = true;  ///< else a missing database stops the node
   CandidateGrid grid;                     ///< candidates, when the database is built here
   PanoramaOptions render;
-  std::string mask_type = "mask";         ///< "mask" (binary, nonzero = sky: segmentation's mask_sky) or "labels"
-  int sky_label = 3;                      ///< labels value of sky (mask_type labels; common/labels.h kSky)
-  std::string orientation_source = "tf";  ///< "tf" (gravity_frame -> image frame) or "parameters"
+  std::string mask_type = "mask";  ///< "mask" (binary, nonzero = sky: segmentation's mask_sky) or "labels"
+  int sky_label = 3;               ///< labels value of sky (mask_type labels; common/labels.h kSky)
+  /// "tf" (gravity_frame -> image frame), "imu" (the imu topic's orientation, mounted by tf from
+  /// its frame to the image's) or "parameters"
+  std::string orientation_source = "tf";
+  double imu_max_age_s = 0.5;  ///< imu: the newest orientation may be this much older (or newer) than the image
   std::string gravity_frame = "base_footprint";      ///< a frame whose z is up
   double camera_pitch_deg = 0, camera_roll_deg = 0;  ///< orientation_source parameters
   double tf_timeout_s = 0.2;
@@ -54,7 +57,8 @@ struct SkylineLocalizationConfig {
     if (const std::string why = c.render.problem(); !why.empty()) p.fail("azimuth_step_deg", why);
     r.read("mask_type", c.mask_type, oneOf({"mask", "labels"}));
     r.read("sky_label", c.sky_label, inRange(0, 255));
-    r.read("orientation_source", c.orientation_source, oneOf({"tf", "parameters"}));
+    r.read("orientation_source", c.orientation_source, oneOf({"tf", "imu", "parameters"}));
+    r.read("imu_max_age_s", c.imu_max_age_s, positive<double>());
     r.read("gravity_frame", c.gravity_frame, nonEmpty());
     r.read("camera_pitch_deg", c.camera_pitch_deg, inRange(-90.0, 90.0));
     r.read("camera_roll_deg", c.camera_roll_deg, inRange(-180.0, 180.0));
