@@ -390,13 +390,13 @@ SkylineFix refineFix(const SkylineFix& coarse, const Skyline& skyline, const Sky
   out.message += text;
   if (out.accepted && out.ambiguity > match.max_ambiguity) {
     out.accepted = false;
-    out.message = "rejected as ambiguous after refinement" + out.message.substr(out.message.find(" ("));
+    out.message = "rejected as ambiguous after refinement: " + out.message;  // an accepted fix's plain summary
   }
   if (out.accepted && options.min_skyline_range_m > 0 && out.median_range_m < options.min_skyline_range_m) {
     out.accepted = false;
     out.message = "rejected: the skyline is near terrain (median range " +
-                  std::to_string(static_cast<int>(out.median_range_m)) + " m), too sensitive to position" +
-                  out.message.substr(out.message.find(" ("));
+                  std::to_string(static_cast<int>(out.median_range_m)) +
+                  " m), too sensitive to position: " + out.message;
   }
   return out;
 }
