@@ -246,20 +246,9 @@ int main(int argc, char** argv) {
     bool distinctive = false;
     if (truth_renderer && !sky->points.empty()) {
       if (const auto pano = truth_renderer->render(q.x_m, q.y_m)) {
-        std::vector<double> ranges;
-        double lo = 1e9, hi = -1e9;
-        for (const auto& p : sky->points) {
-          const int bin =
-              ((static_cast<int>(std::lround((q.heading_deg * kDeg + p.yaw_offset_rad) / pano->azimuth_step_rad)) %
-                pano->bins()) +
-               pano->bins()) %
-              pano->bins();
-          ranges.push_back(pano->range_m[bin]);
-          lo = std::min<double>(lo, pano->elevation_rad[bin]), hi = std::max<double>(hi, pano->elevation_rad[bin]);
-        }
-        std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
-        median_range = ranges[ranges.size() / 2];
-        relief = (hi - lo) / kDeg;
+        const sk::SkylineExtent extent = sk::skylineExtent(*pano, *sky, q.heading_deg * kDeg);
+        median_range = extent.median_range_m;
+        relief = extent.relief_rad / kDeg;
         distinctive = median_range >= distinctive_range && relief >= distinctive_relief;
       }
     }

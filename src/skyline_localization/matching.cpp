@@ -81,7 +81,7 @@ SkylineMatcher::Query SkylineMatcher::prepare(const Skyline& skyline) const {
   const int bins = db_.render.bins(), f = options_.coarse_factor;
   const double step = 2 * M_PI / bins;
   cv::Mat w(1, coarse_bins_, CV_32F, cv::Scalar(0)), wy(1, coarse_bins_, CV_32F, cv::Scalar(0));
-  double conf_sum = 0;
+  double conf_sum = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const SkylinePoint& p : skyline.points) {
     if (p.confidence < options_.min_confidence || p.confidence <= 0) continue;
     const int k = static_cast<int>(std::lround(p.yaw_offset_rad / step));
@@ -100,16 +100,13 @@ SkylineMatcher::Query SkylineMatcher::prepare(const Skyline& skyline) const {
     wy.at<float>(m) += static_cast<float>(p.confidence * p.elevation_rad);
     q.sum_wy2 += p.confidence * p.elevation_rad * p.elevation_rad;
     conf_sum += p.confidence;
+    lo = std::min(lo, p.elevation_rad), hi = std::max(hi, p.elevation_rad);
     ++q.points;
   }
   if (static_cast<int>(q.w.size()) > bins) q.points = 0;  // wider than 360 degrees: not a skyline
   cv::dft(w, q.spectrum_w);
   cv::dft(wy, q.spectrum_wy);
   q.mean_confidence = q.points ? conf_sum / q.points : 0;
-  double lo = 1e9, hi = -1e9;
-  for (const SkylinePoint& p : skyline.points)
-    if (p.confidence >= options_.min_confidence && p.confidence > 0)
-      lo = std::min(lo, p.elevation_rad), hi = std::max(hi, p.elevation_rad);
   q.relief_rad = q.points ? hi - lo : 0;
   return q;
 }
@@ -374,15 +371,8 @@ SkylineFix refineFix(const SkylineFix& coarse, const Skyline& skyline, const Sky
   if (out.runner_up_rmse_rad == coarse.runner_up_rmse_rad)
     out.ambiguity = out.rmse_rad / std::max(out.runner_up_rmse_rad, 1e-12);  // refined best, grid runner-up
   // How far the matched skyline is, seen from the fix.
-  const PanoramaRenderer renderer(dem, db.render);
-  if (const auto pano = renderer.render(out.position.x(), out.position.y())) {
-    std::vector<float> ranges;
-    for (const SkylinePoint& p : skyline.points)
-      ranges.push_back(pano->range_m[wrapIndex(
-          std::lround((out.heading_rad + p.yaw_offset_rad) / pano->azimuth_step_rad), pano->bins())]);
-    std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
-    out.median_range_m = ranges[ranges.size() / 2];
-  }
+  if (const auto pano = PanoramaRenderer(dem, db.render).render(out.position.x(), out.position.y()))
+    out.median_range_m = skylineExtent(*pano, skyline, out.heading_rad).median_range_m;
   char text[200];
   std::snprintf(text, sizeof text,
                 "; refined about %zu candidate(s): RMSE %.3f deg, ambiguity %.2f, skyline median range %.0f m",
@@ -398,6 +388,23 @@ SkylineFix refineFix(const SkylineFix& coarse, const Skyline& skyline, const Sky
                   std::to_string(static_cast<int>(out.median_range_m)) +
                   " m), too sensitive to position: " + out.message;
   }
+  return out;
+}
+
+SkylineExtent skylineExtent(const Panorama& panorama, const Skyline& skyline, double heading_rad) {
+  SkylineExtent out;
+  if (skyline.points.empty() || panorama.bins() == 0) return out;
+  std::vector<float> ranges;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (const SkylinePoint& p : skyline.points) {
+    const int bin =
+        wrapIndex(std::lround((heading_rad + p.yaw_offset_rad) / panorama.azimuth_step_rad), panorama.bins());
+    ranges.push_back(panorama.range_m[bin]);
+    lo = std::min(lo, panorama.elevation_rad[bin]), hi = std::max(hi, panorama.elevation_rad[bin]);
+  }
+  std::nth_element(ranges.begin(), ranges.begin() + ranges.size() / 2, ranges.end());
+  out.median_range_m = ranges[ranges.size() / 2];
+  out.relief_rad = hi - lo;
   return out;
 }
 

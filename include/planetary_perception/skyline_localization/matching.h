@@ -98,6 +98,14 @@ struct RefineOptions {
 SkylineFix refineFix(const SkylineFix& coarse, const Skyline& skyline, const SkylineDatabase& db, const Dem& dem,
                      const MatchOptions& match, const RefineOptions& options = {});
 
+/// How far and how distinctive the terrain is that a skyline's points look at from a panorama's
+/// position with this heading: the median range and the relief (highest minus lowest elevation)
+/// of the panorama over those azimuths; zeros for an empty skyline.
+struct SkylineExtent {
+  double median_range_m = 0, relief_rad = 0;
+};
+SkylineExtent skylineExtent(const Panorama& panorama, const Skyline& skyline, double heading_rad);
+
 /// The panorama of a candidate as angles (radians), from the database.
 Panorama candidatePanorama(const SkylineDatabase& db, int candidate);
 
