@@ -12,6 +12,7 @@ add_compile_options(-Wall -Wextra)
 
 # ROS packages: used by the glue library and the nodes only.
 find_package(catkin REQUIRED COMPONENTS
+  actionlib
   actionlib_msgs
   cv_bridge
   diagnostic_updater
@@ -38,6 +39,9 @@ find_package(Ceres REQUIRED)
 find_package(GDAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# FFTW (single precision) for SeqSLAM's correlations: 3 to 5 times faster than cv::dft here.
+find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(FFTW3F_LIBRARY fftw3f REQUIRED)
 
 # ---- interfaces ---------------------------------------------------------------------------------
 add_message_files(FILES
@@ -52,7 +56,6 @@ add_service_files(FILES
   LocalizeSkyline.srv
   LocalizeTube.srv
   SaveMap.srv
-  SelectServoTarget.srv
 )
 add_action_files(FILES
   ServoToTarget.action
@@ -64,6 +67,7 @@ catkin_package(
   LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
     ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   CATKIN_DEPENDS
+    actionlib
     actionlib_msgs
     cv_bridge
     geometry_msgs
@@ -88,7 +92,7 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common segmentation skyline_localization tube_localization world)
+set(PP_MODULES common segmentation skyline_localization toolpoint_servoing tube_localization world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
@@ -123,6 +127,19 @@ add_library(${PROJECT_NAME}_skyline_localization
 target_link_libraries(${PROJECT_NAME}_skyline_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} GDAL::GDAL
   Threads::Threads yaml-cpp)
 
+# Toolpoint servoing: SeqSLAM / feature registration with MSAC, the servo controller.
+add_library(${PROJECT_NAME}_toolpoint_servoing
+  src/toolpoint_servoing/features.cpp
+  src/toolpoint_servoing/msac.cpp
+  src/toolpoint_servoing/registration.cpp
+  src/toolpoint_servoing/seqslam.cpp
+  src/toolpoint_servoing/servo.cpp
+  src/toolpoint_servoing/servo_geometry.cpp
+)
+target_link_libraries(${PROJECT_NAME}_toolpoint_servoing PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES}
+  Threads::Threads PRIVATE ${FFTW3F_LIBRARY})
+target_include_directories(${PROJECT_NAME}_toolpoint_servoing SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+
 # Terrain-relative tube localization: circular stereo matching on rocks, relative pose.
 add_library(${PROJECT_NAME}_tube_localization
   src/tube_localization/benchmark.cpp
@@ -146,6 +163,7 @@ add_library(${PROJECT_NAME}_world
   src/world/rigs.cpp
   src/world/scene.cpp
   src/world/sequence.cpp
+  src/world/simulated_arm.cpp
 )
 target_link_libraries(${PROJECT_NAME}_world PUBLIC
   ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} ${PCL_LIBRARIES} GDAL::GDAL Threads::Threads)
@@ -161,16 +179,19 @@ target_link_libraries(${PROJECT_NAME}_ros PUBLIC
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
 # ---- nodes ---------------------------------------------------------------------------------------
-set(PP_NODES demo_report depot_publisher rover_frames segmentation skyline_localization skyline_query_publisher
-  tube_localization)
+set(PP_NODES demo_report depot_publisher rover_frames segmentation simulated_arm skyline_localization
+  skyline_query_publisher toolpoint_servo tube_localization)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
 endforeach()
 target_link_libraries(depot_publisher ${PROJECT_NAME}_world)
+target_link_libraries(demo_report ${PROJECT_NAME}_toolpoint_servoing)
 target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
+target_link_libraries(simulated_arm ${PROJECT_NAME}_world)
 target_link_libraries(skyline_localization ${PROJECT_NAME}_skyline_localization)
 target_link_libraries(skyline_query_publisher ${PROJECT_NAME}_skyline_localization)
+target_link_libraries(toolpoint_servo ${PROJECT_NAME}_toolpoint_servoing)
 target_link_libraries(tube_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization)
 
 # ---- command-line tools (ROS-free ones link only the modules) -------------------------------------
@@ -197,6 +218,13 @@ add_executable(segmentation_bench bench/segmentation_bench.cpp)
 target_link_libraries(segmentation_bench ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_world)
 add_executable(skyline_localization_bench bench/skyline_localization_bench.cpp)
 target_link_libraries(skyline_localization_bench ${PROJECT_NAME}_skyline_localization)
+add_executable(toolpoint_registration_bench bench/toolpoint_registration_bench.cpp)
+target_link_libraries(toolpoint_registration_bench ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world)
+add_executable(toolpoint_registration_eval tools/toolpoint_registration_eval.cpp)
+target_link_libraries(toolpoint_registration_eval ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world)
+add_executable(toolpoint_servo_trials tools/toolpoint_servo_trials.cpp)
+target_link_libraries(toolpoint_servo_trials ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world Threads::Threads)
+
 add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
 target_link_libraries(tube_localization_bench ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
@@ -211,12 +239,12 @@ endforeach()
 
 # ---- install -----------------------------------------------------------------------------------
 set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval skyline_database_build
-  skyline_localization_bench skyline_localization_eval skyline_render_queries tube_localization_bench tube_localization_eval world_bench)
+  skyline_localization_bench skyline_localization_eval skyline_render_queries toolpoint_registration_bench toolpoint_registration_eval toolpoint_servo_trials tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
-  ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
+  ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -247,6 +275,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/world/test_products.cpp
     test/unit/world/test_renderer.cpp
     test/unit/world/test_scene.cpp
+    test/unit/world/test_simulated_arm.cpp
   )
   target_link_libraries(test_world ${PROJECT_NAME}_world gtest_main)
 
@@ -254,6 +283,16 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/tube_localization/test_localizer.cpp
     test/unit/tube_localization/test_stereo_motion.cpp)
   target_link_libraries(test_tube_localization ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world gtest_main)
+
+  catkin_add_gtest(test_toolpoint_servoing
+    test/unit/toolpoint_servoing/test_registration.cpp
+    test/unit/toolpoint_servoing/test_servo.cpp
+  )
+  target_link_libraries(test_toolpoint_servoing ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
+  target_compile_definitions(test_toolpoint_servoing PRIVATE PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")
+  # The servo node's geometry (priors from tf, target views, true errors) on the simulated arm.
+  catkin_add_gtest(test_servo_geometry test/unit/toolpoint_servoing/test_servo_geometry.cpp)
+  target_link_libraries(test_servo_geometry ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
 
   catkin_add_gtest(test_skyline_localization
     test/unit/skyline_localization/test_delineation.cpp
@@ -266,7 +305,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
-  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_world gtest_main)
+  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_toolpoint_servoing
+    ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
   # No module file includes a ROS header and no module library links a ROS library.
@@ -444,6 +484,12 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_sequence_replay)
   add_rostest(test/ros/sequence_replay.test DEPENDENCIES test_sequence_replay
     ARGS bag:=${PP_TEST_SEQUENCE}/sequence.bag euroc:=${PP_TEST_SEQUENCE})
+
+  # The toolpoint servo against the simulated arm: pose setpoints and twists to the target, bad goals.
+  add_rostest_gtest(test_toolpoint_servo_node test/ros/toolpoint_servo.test test/ros/test_toolpoint_servo.cpp)
+  target_link_libraries(test_toolpoint_servo_node ${PROJECT_NAME}_ros ${PROJECT_NAME}_toolpoint_servoing
+    ${PROJECT_NAME}_world)
+  add_dependencies(test_toolpoint_servo_node simulated_arm toolpoint_servo)
 
   add_rostest_gtest(test_rover_frames_node test/ros/rover_frames.test test/ros/test_rover_frames.cpp)
   target_link_libraries(test_rover_frames_node ${PROJECT_NAME}_ros)

@@ -68,6 +68,15 @@ bench: build
 	$(WS)/devel/lib/$(PKG)/tube_localization_bench
 	$(WS)/devel/lib/$(PKG)/world_bench --grid $(BENCH_GRID)
 	$(WS)/devel/lib/$(PKG)/skyline_localization_bench --data $(SHARED_DATA)
+	$(WS)/devel/lib/$(PKG)/toolpoint_registration_bench
+	$(WS)/devel/lib/$(PKG)/toolpoint_registration_eval --synthetic 10 --out $(WS)/bench/toolpoint_registration_synthetic
+	@if [ -d $(SHARED_DATA)/vis_nir_registration ] && [ -d $(SHARED_DATA)/srif_multimodal ]; then \
+	  echo "toolpoint registration: real VIS-NIR and SRIF multimodal pairs"; \
+	  $(WS)/devel/lib/$(PKG)/toolpoint_registration_eval --vis-nir $(SHARED_DATA)/vis_nir_registration \
+	    --srif $(SHARED_DATA)/srif_multimodal --out $(WS)/bench/toolpoint_registration_real; \
+	else echo "toolpoint registration on real pairs skipped: no VIS-NIR / SRIF in $(SHARED_DATA)"; fi
+	$(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --light ideal --jobs $(JOBS) --out $(WS)/bench/toolpoint_servo_ideal
+	$(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --light changed --jobs $(JOBS) --out $(WS)/bench/toolpoint_servo_changed
 	@if [ -f $(SRTM) ] && [ -f $(FLAT) ]; then \
 	  echo "skyline: SRTM Indian Peaks, $(SKYLINE_QUERIES) rendered queries, exact sky masks"; \
 	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --out $(WS)/bench/skyline_srtm; \

@@ -21,6 +21,7 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
+  <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_msgs</depend>

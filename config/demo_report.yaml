@@ -8,6 +8,12 @@ groups:
       - fetch_camera_right_optical_frame
       - mast_camera_optical_frame
       - arm_base
+  - title: Simulated arm (toolpoint servoing), at its start
+    reference_frame: arm_base
+    frames:
+      - toolpoint
+      - toolpoint_camera_optical_frame
+      - simulated_mast_camera_optical_frame
   - title: Synthetic depot (ground truth from the world)
     reference_frame: map
     frames:
@@ -30,4 +36,14 @@ tube_topics:
 skyline_topics:
   - topic: skyline_localization/fix
     ground_truth_frame: skyline_camera_ground_truth
+    timeout_s: 120.0
+# The toolpoint servo on the simulated arm: one goal, the region about a target pixel of the
+# simulated mast camera's image (the toolpoint camera's footprint from 0.3 m); its errors printed
+# beside the true ones from the arm's geometry.
+servo_goals:
+  - action: toolpoint_servo/servo_to_target
+    context_camera: simulated_mast_camera
+    toolpoint_camera_info: toolpoint_camera/camera_info
+    ground_truth: simulated_arm/ground_truth/toolpoint_camera_pose
+    target_px: [540.0, 400.0]
     timeout_s: 120.0

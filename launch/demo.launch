@@ -29,6 +29,14 @@
   <include file="$(find planetary_perception)/launch/depot_publisher.launch">
     <arg name="dataset" value="$(arg dataset)"/>
   </include>
+  <!-- The arm for the pipeline's toolpoint servo: a simulated one over a rock surface, with its own
+       context camera (simulated_mast_camera, frame simulated_mast_camera_optical_frame: the rover's
+       mast camera looks elsewhere); the toolpoint camera's mount from rover_frames. demo_report
+       sends the servo one goal. -->
+  <include file="$(find planetary_perception)/launch/simulated_arm.launch">
+    <arg name="with_rover_frames" value="true"/>
+    <arg name="context_camera" value="simulated_mast_camera"/>
+  </include>
   <!-- headless: the report ends the launch; with rviz, the launch runs on until Ctrl-C. -->
   <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="$(arg headless)">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>

@@ -15,6 +15,10 @@
        (skyline_segmentation:=false) from skyline_sky_mask (the demo's query publisher gives it). -->
   <arg name="skyline_segmentation" default="true"/>
   <arg name="skyline_sky_mask" default="$(arg skyline_camera)/segmentation/mask_sky"/>
+  <!-- Toolpoint servoing of the arm's toolpoint camera onto targets chosen in mast camera images
+       (action /toolpoint_servo/servo_to_target; the arm driver takes toolpoint_setpoint or toolpoint_twist). -->
+  <arg name="servo" default="true"/>
+  <arg name="servo_command_type" default=""/>
   <include file="$(find planetary_perception)/launch/rover_frames.launch">
     <arg name="config" value="$(arg rover_frames_config)"/>
   </include>
@@ -33,5 +37,8 @@
     <arg name="database" value="$(arg skyline_database)"/>
     <arg name="segmentation" value="$(arg skyline_segmentation)"/>
     <arg name="sky_mask" value="$(arg skyline_sky_mask)"/>
+  </include>
+  <include if="$(arg servo)" file="$(find planetary_perception)/launch/toolpoint_servo.launch">
+    <arg name="command_type" value="$(arg servo_command_type)"/>
   </include>
 </launch>

@@ -4,12 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include <actionlib/client/simple_action_client.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <ros/topic.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "planetary_perception/ServoToTargetAction.h"
 #include "planetary_perception/SkylineFix.h"
 #include "planetary_perception/TubeLocalization.h"
 #include "planetary_perception/common/demo_report_config.h"
@@ -18,6 +21,7 @@
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
+#include "planetary_perception/toolpoint_servoing/servo_geometry.h"
 
 namespace pp = planetary_perception;
 
@@ -26,6 +30,82 @@ namespace {
 // Rounding noise would print as "-0.0".
 Eigen::Vector3d tidy(const Eigen::Vector3d& v) {
   return v.unaryExpr([](double x) { return std::abs(x) < 1e-9 ? 0.0 : x; });
+}
+
+/// Sends one ServoToTarget goal and prints its result beside the truth; false when it failed.
+bool reportServo(const pp::DemoReportConfig::ServoGoal& cfg, ros::NodeHandle& nh, const tf2_ros::Buffer& buffer,
+                 double timeout_s) {
+  using Client = actionlib::SimpleActionClient<planetary_perception::ServoToTargetAction>;
+  const std::string name = nh.resolveName(cfg.action);
+  const ros::Duration wait(timeout_s);
+  Client client(cfg.action, true);
+  const auto image = ros::topic::waitForMessage<sensor_msgs::Image>(cfg.context_camera + "/image_raw", nh, wait);
+  const auto info = ros::topic::waitForMessage<sensor_msgs::CameraInfo>(cfg.context_camera + "/camera_info", nh, wait);
+  if (!image || !info || !client.waitForServer(wait)) {
+    std::printf("\n%s: MISSING (no %s within %.0f s)\n", name.c_str(),
+                !image  ? "context image"
+                : !info ? "context camera_info"
+                        : "action server",
+                timeout_s);
+    return false;
+  }
+  planetary_perception::ServoToTargetGoal goal;
+  goal.context_image = *image;
+  goal.context_camera_info = *info;
+  if (!cfg.roi.empty()) {
+    goal.roi.x_offset = cfg.roi[0], goal.roi.y_offset = cfg.roi[1];
+    goal.roi.width = cfg.roi[2], goal.roi.height = cfg.roi[3];
+  } else {
+    goal.target_u_px = cfg.target_px[0], goal.target_v_px = cfg.target_px[1];
+  }
+  const ros::WallTime start = ros::WallTime::now();
+  client.sendGoal(goal);
+  const bool done = client.waitForResult(ros::Duration(cfg.timeout_s));
+  const auto result = client.getResult();
+  if (!done || !result) {
+    client.cancelGoal();
+    std::printf("\nservo (%s): FAILED: no result within %.0f s\n", name.c_str(), cfg.timeout_s);
+    return false;
+  }
+  const auto& e = result->final_error;
+  std::printf(
+      "\nservo (%s): %s in %u registrations (%.1f s), final error: scale %+.2f %%, rotation %+.2f deg, "
+      "translation %.1f px (%.1f mm) at %.3f m\n  %s\n",
+      name.c_str(), result->success ? "SUCCESS" : "FAILED", result->iterations, (ros::WallTime::now() - start).toSec(),
+      100 * e.scale_error, e.rotation_error_rad * 180 / M_PI, e.translation_error_px, 1e3 * e.translation_error_m,
+      e.distance_m, result->message.c_str());
+  // The truth: the simulated arm's camera against the region's surface points.
+  const auto truth = ros::topic::waitForMessage<geometry_msgs::PoseStamped>(cfg.ground_truth, nh, wait);
+  const auto tool_info = ros::topic::waitForMessage<sensor_msgs::CameraInfo>(cfg.toolpoint_camera_info, nh, wait);
+  if (!truth || !tool_info) {
+    std::printf("  true error MISSING: nothing on %s\n",
+                (!truth ? cfg.ground_truth : cfg.toolpoint_camera_info).c_str());
+    return false;
+  }
+  const auto T_world_context =
+      pp::glue::lookupTransform(buffer, truth->header.frame_id, image->header.frame_id, ros::Time(0), wait);
+  const auto context = pp::PinholeCamera::fromCameraInfo(pp::glue::toCameraInfo(*info));
+  const auto tool = pp::PinholeCamera::fromCameraInfo(pp::glue::toCameraInfo(*tool_info));
+  if (!T_world_context || !context || !tool) {
+    std::printf("  true error MISSING: %s\n", (!T_world_context ? T_world_context.error()
+                                               : !context       ? context.error()
+                                                                : tool.error())
+                                                  .c_str());
+    return false;
+  }
+  const pp::toolpoint::PixelRect roi{static_cast<int>(result->roi.x_offset), static_cast<int>(result->roi.y_offset),
+                                     static_cast<int>(result->roi.width), static_cast<int>(result->roi.height)};
+  const auto t = pp::toolpoint::trueTargetError(*T_world_context, *context, pp::glue::toPose(truth->pose), *tool, roi);
+  if (!t) {
+    std::printf("  true error MISSING: %s\n", t.error().c_str());
+    return false;
+  }
+  std::printf(
+      "  true error (%s): centre %.1f mm on the surface, corners %.1f px, scale %+.2f %%, rotation %+.2f deg, "
+      "distance %.3f m; region x %u, y %u, %ux%u px\n",
+      cfg.ground_truth.c_str(), 1e3 * t->centre_m, t->corner_px, 100 * t->scale_error, t->rotation_rad * 180 / M_PI,
+      t->distance_m, result->roi.x_offset, result->roi.y_offset, result->roi.width, result->roi.height);
+  return result->success;
 }
 
 }  // namespace
@@ -162,6 +242,8 @@ int main(int argc, char** argv) {
           g.x(), g.y(), true_heading * 180.0 / M_PI, std::hypot(p.x - g.x(), p.y - g.y()), sigma_m, heading_error_deg,
           sigma_deg, fix->skyline_range_m);
     }
+    for (const auto& servo : cfg.servo_goals)
+      if (!reportServo(servo, nh, buffer, cfg.timeout_s)) ++missing;
     std::printf("\n");
     if (missing == 0)
       std::printf("demo: OK\n");

@@ -64,6 +64,38 @@ geometry_msgs::PoseWithCovariance toPoseWithCovarianceMsg(const PoseWithCovarian
   return msg;
 }
 
+namespace {
+
+/// V of the SE(3) exponential (t = V v for the rotation vector w): I + (1 - cos) / th^2 W + (th - sin) / th^3 W^2.
+Eigen::Matrix3d se3V(const Eigen::Vector3d& w) {
+  const double th = w.norm();
+  const Eigen::Matrix3d W = skew(w);
+  if (th < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
+  return Eigen::Matrix3d::Identity() + (1 - std::cos(th)) / (th * th) * W +
+         (th - std::sin(th)) / (th * th * th) * W * W;
+}
+
+}  // namespace
+
+geometry_msgs::Twist toTwistMsg(const Pose& T_old_new, double period_s) {
+  const Eigen::Vector3d w = logSO3(T_old_new.linear());
+  const Eigen::Vector3d v = se3V(w).inverse() * T_old_new.translation();
+  geometry_msgs::Twist msg;
+  msg.linear.x = v.x() / period_s;
+  msg.linear.y = v.y() / period_s;
+  msg.linear.z = v.z() / period_s;
+  msg.angular.x = w.x() / period_s;
+  msg.angular.y = w.y() / period_s;
+  msg.angular.z = w.z() / period_s;
+  return msg;
+}
+
+Pose toPose(const geometry_msgs::Twist& twist, double dt_s) {
+  const Eigen::Vector3d w = dt_s * Eigen::Vector3d(twist.angular.x, twist.angular.y, twist.angular.z);
+  const Eigen::Vector3d v = dt_s * Eigen::Vector3d(twist.linear.x, twist.linear.y, twist.linear.z);
+  return makePose(expSO3(w), se3V(w) * v);
+}
+
 Status checkPoseMsg(const geometry_msgs::Pose& msg) {
   const auto& o = msg.orientation;
   const auto& t = msg.position;

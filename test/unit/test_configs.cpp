@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -14,8 +15,10 @@
 #include "planetary_perception/common/static_frames.h"
 #include "planetary_perception/segmentation/segmentation_config.h"
 #include "planetary_perception/skyline_localization/skyline_localization_config.h"
+#include "planetary_perception/toolpoint_servoing/toolpoint_servo_config.h"
 #include "planetary_perception/tube_localization/tube_localization_config.h"
 #include "planetary_perception/world/depot_publisher_config.h"
+#include "planetary_perception/world/simulated_arm_node_config.h"
 
 using namespace planetary_perception;
 namespace fs = std::filesystem;
@@ -33,6 +36,9 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"skyline_localization", [](ConfigReader& r) { skyline::SkylineLocalizationConfig::fromConfig(r); }},
       {"skyline_query_publisher", [](ConfigReader& r) { SkylineQueryPublisherConfig::fromConfig(r); }},
       {"tube_localization", [](ConfigReader& r) { tube_localization::TubeLocalizationConfig::fromConfig(r); }},
+      {"simulated_arm", [](ConfigReader& r) { world::SimulatedArmNodeConfig::fromConfig(r); }},
+      {"toolpoint_servo", [](ConfigReader& r) { toolpoint::ToolpointServoConfig::fromConfig(r); }},
+      {"toolpoint_servo_changed_light", [](ConfigReader& r) { toolpoint::ToolpointServoConfig::fromConfig(r); }},
   };
   return m;
 }
@@ -143,6 +149,80 @@ TEST(ShippedConfigs, SkylineLocalizationFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(refine.reach);
   PP_EXPECT_DEFAULT(refine.min_skyline_range_m);
   PP_EXPECT_DEFAULT(refine.threads);
+#undef PP_EXPECT_DEFAULT
+}
+
+// config/toolpoint_servo.yaml holds the defaults of the servo's, the registration's and the
+// controller's structs (the paper's tables): they must not drift apart.
+TEST(ShippedConfigs, ToolpointServoFileHoldsTheStructDefaults) {
+  ConfigReader r = ConfigReader::fromFile((kRoot / "config" / "toolpoint_servo.yaml").string());
+  const auto file = toolpoint::ToolpointServoConfig::fromConfig(r);
+  r.finish();
+  const toolpoint::ToolpointServoConfig d;
+#define PP_EXPECT_DEFAULT(field) EXPECT_EQ(file.field, d.field) << #field
+  PP_EXPECT_DEFAULT(command_type);
+  PP_EXPECT_DEFAULT(command_period_s);
+  PP_EXPECT_DEFAULT(settle_s);
+  PP_EXPECT_DEFAULT(context_distance_m);
+  PP_EXPECT_DEFAULT(standoff_distance_m);
+  PP_EXPECT_DEFAULT(reference_margin);
+  PP_EXPECT_DEFAULT(prior_translation_from_tf);
+  PP_EXPECT_DEFAULT(arm_base_frame);
+  PP_EXPECT_DEFAULT(toolpoint_frame);
+  PP_EXPECT_DEFAULT(toolpoint_camera_frame);
+  PP_EXPECT_DEFAULT(context_camera_frame);
+  PP_EXPECT_DEFAULT(tf_timeout_s);
+  PP_EXPECT_DEFAULT(camera_info_timeout_s);
+  PP_EXPECT_DEFAULT(image_timeout_s);
+  PP_EXPECT_DEFAULT(registration.method);
+  PP_EXPECT_DEFAULT(registration.max_dimension_px);
+  PP_EXPECT_DEFAULT(registration.passes);
+  PP_EXPECT_DEFAULT(registration.rotation_search_deg);
+  PP_EXPECT_DEFAULT(registration.rotation_step_deg);
+  PP_EXPECT_DEFAULT(registration.reference_crop_factor);
+  PP_EXPECT_DEFAULT(registration.seqslam.contrast_invariant);
+  PP_EXPECT_DEFAULT(registration.seqslam.representation);
+  PP_EXPECT_DEFAULT(registration.seqslam.patch_norm_size);
+  PP_EXPECT_DEFAULT(registration.seqslam.patch_norm_min_std);
+  PP_EXPECT_DEFAULT(registration.seqslam.border_fraction);
+  PP_EXPECT_DEFAULT(registration.seqslam.patch_size);
+  PP_EXPECT_DEFAULT(registration.seqslam.trajectory_points);
+  PP_EXPECT_DEFAULT(registration.seqslam.trajectory_length);
+  PP_EXPECT_DEFAULT(registration.seqslam.trajectory_step);
+  PP_EXPECT_DEFAULT(registration.seqslam.difference);
+  PP_EXPECT_DEFAULT(registration.seqslam.search_radius_px);
+  PP_EXPECT_DEFAULT(registration.seqslam.threads);
+  PP_EXPECT_DEFAULT(registration.features.max_features);
+  PP_EXPECT_DEFAULT(registration.features.ratio);
+  PP_EXPECT_DEFAULT(registration.msac.iterations);
+  PP_EXPECT_DEFAULT(registration.msac.threshold_px);
+  PP_EXPECT_DEFAULT(registration.msac.seed);
+  PP_EXPECT_DEFAULT(registration.msac.refine);
+  PP_EXPECT_DEFAULT(registration.criteria.max_scale_deviation);
+  PP_EXPECT_DEFAULT(registration.criteria.max_rotation_deg);
+  PP_EXPECT_DEFAULT(registration.criteria.max_translation_px);
+  PP_EXPECT_DEFAULT(registration.criteria.min_inliers);
+  for (const auto& [name, f, g] : {std::tuple{"scale", file.servo.scale, d.servo.scale},
+                                   std::tuple{"rotation", file.servo.rotation, d.servo.rotation},
+                                   std::tuple{"translation", file.servo.translation, d.servo.translation}}) {
+    EXPECT_EQ(f.kp, g.kp) << name;
+    EXPECT_EQ(f.ki, g.ki) << name;
+    EXPECT_EQ(f.kd, g.kd) << name;
+  }
+  PP_EXPECT_DEFAULT(servo.stop.scale);
+  PP_EXPECT_DEFAULT(servo.stop.rotation_deg);
+  PP_EXPECT_DEFAULT(servo.stop.translation_px);
+  PP_EXPECT_DEFAULT(servo.initial_estimate);
+  PP_EXPECT_DEFAULT(servo.open_loop);
+  PP_EXPECT_DEFAULT(servo.max_step_m);
+  PP_EXPECT_DEFAULT(servo.max_step_rad);
+  PP_EXPECT_DEFAULT(servo.max_initial_step_m);
+  PP_EXPECT_DEFAULT(servo.max_initial_step_rad);
+  PP_EXPECT_DEFAULT(servo.min_distance_m);
+  PP_EXPECT_DEFAULT(servo.max_distance_m);
+  PP_EXPECT_DEFAULT(servo.max_scale_jump);
+  PP_EXPECT_DEFAULT(servo.max_iterations);
+  PP_EXPECT_DEFAULT(servo.max_failed_registrations);
 #undef PP_EXPECT_DEFAULT
 }
 

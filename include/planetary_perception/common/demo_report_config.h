@@ -39,6 +39,21 @@ struct DemoReportConfig {
     double timeout_s = 90.0;
   };
   std::vector<SkylineTopic> skyline_topics;
+  /// ServoToTarget goals sent to a toolpoint servo: the context image and camera_info from
+  /// context_camera's (latched) topics, the region roi ([x, y, width, height] px) or, empty, the
+  /// target pixel; the result printed with its estimated errors and the true ones (the simulated
+  /// arm's ground_truth toolpoint camera pose against the region's surface points, the plane z = 0
+  /// of the ground truth's frame); a goal that does not succeed within timeout_s fails the demo.
+  struct ServoGoal {
+    std::string action;                 ///< e.g. toolpoint_servo/servo_to_target
+    std::string context_camera;         ///< <context_camera>/image_raw and <context_camera>/camera_info
+    std::string toolpoint_camera_info;  ///< the toolpoint camera's camera_info topic
+    std::string ground_truth;           ///< geometry_msgs/PoseStamped: the true toolpoint camera pose
+    std::vector<int> roi;               ///< [x, y, width, height] [px]; empty: target_px
+    std::vector<double> target_px;      ///< [u, v] [px]
+    double timeout_s = 120.0;
+  };
+  std::vector<ServoGoal> servo_goals;
   double timeout_s = 10.0;  ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
@@ -74,6 +89,21 @@ struct DemoReportConfig {
       t.require("ground_truth_frame", topic.ground_truth_frame, frameId());
       t.read("timeout_s", topic.timeout_s, positive<double>());
       c.skyline_topics.push_back(topic);
+    }
+    for (ConfigReader& t : r.list("servo_goals")) {
+      ServoGoal goal;
+      t.require("action", goal.action, nonEmpty());
+      t.require("context_camera", goal.context_camera, nonEmpty());
+      t.require("toolpoint_camera_info", goal.toolpoint_camera_info, nonEmpty());
+      t.require("ground_truth", goal.ground_truth, nonEmpty());
+      t.read("roi", goal.roi);
+      if (!goal.roi.empty() &&
+          (goal.roi.size() != 4 || goal.roi[0] < 0 || goal.roi[1] < 0 || goal.roi[2] <= 0 || goal.roi[3] <= 0))
+        t.fail("roi", "must be [x, y, width, height] with x, y >= 0 and a positive size");
+      t.read("target_px", goal.target_px, finiteVector(2));
+      if (goal.roi.empty() == goal.target_px.empty()) t.fail("roi", "give either roi or target_px");
+      t.read("timeout_s", goal.timeout_s, positive<double>());
+      c.servo_goals.push_back(goal);
     }
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;

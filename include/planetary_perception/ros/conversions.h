@@ -9,6 +9,7 @@
 #include <geometry_msgs/PoseWithCovariance.h>
 #include <geometry_msgs/Transform.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -38,6 +39,12 @@ struct PoseWithCovariance {
 };
 PoseWithCovariance toPoseWithCovariance(const geometry_msgs::PoseWithCovariance& msg);
 geometry_msgs::PoseWithCovariance toPoseWithCovarianceMsg(const PoseWithCovariance& p);
+
+/// The constant body twist (linear [m/s] and angular [rad/s] velocity in the moving frame) that
+/// makes the move T_old_new in period_s: the SE(3) logarithm of the move over the period.
+geometry_msgs::Twist toTwistMsg(const Pose& T_old_new, double period_s);
+/// The move T_old_new a constant body twist makes in dt_s: the SE(3) exponential.
+Pose toPose(const geometry_msgs::Twist& twist, double dt_s);
 
 /// Fails when the message has a non-finite value or a quaternion far from unit length
 /// (a zero quaternion, as sent by an uninitialised message, is the common case).

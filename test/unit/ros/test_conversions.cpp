@@ -37,6 +37,21 @@ TEST(Conversions, PoseWithCovarianceRoundTripKeepsRowMajorOrder) {
   EXPECT_TRUE(back.pose.isApprox(p.pose, 1e-12));
 }
 
+TEST(Conversions, TwistOverAPeriodRoundTripsAMove) {
+  const Pose move = poseFromXyzRpy({0.03, -0.02, 0.1}, {0.05, -0.1, 0.6});
+  const geometry_msgs::Twist twist = toTwistMsg(move, 2.0);
+  EXPECT_TRUE(toPose(twist, 2.0).isApprox(move, 1e-9));
+  // Integrated in small steps, the constant body twist makes the same move.
+  Pose T = Pose::Identity();
+  for (int i = 0; i < 100; ++i) T = T * toPose(twist, 0.02);
+  EXPECT_TRUE(T.isApprox(move, 1e-9));
+  // A pure translation is its velocity; no move, no twist.
+  const geometry_msgs::Twist straight = toTwistMsg(makePose(Eigen::Matrix3d::Identity(), {0.2, 0, -0.4}), 0.5);
+  EXPECT_NEAR(straight.linear.x, 0.4, 1e-12);
+  EXPECT_NEAR(straight.linear.z, -0.8, 1e-12);
+  EXPECT_EQ(toTwistMsg(Pose::Identity(), 1.0).angular.z, 0.0);
+}
+
 TEST(Conversions, CheckPoseMsgRejectsUninitialisedQuaternion) {
   geometry_msgs::Pose m;  // all zero: orientation (0, 0, 0, 0)
   EXPECT_FALSE(checkPoseMsg(m).ok());

@@ -1,0 +1,11 @@
+# The toolpoint servo under changed light (the paper's section 4.5): SeqSLAM for every
+# registration, open-loop moves and Table 6's looser stopping criteria. Loaded over
+# config/toolpoint_servo.yaml (toolpoint_servo.launch config:=...): only what differs.
+registration:
+  method: seqslam
+servo:
+  open_loop: true                # every move from the registration and the field of view, no PID
+  stop:
+    scale: 0.03
+    rotation_deg: 3.0
+    translation_px: 15.0

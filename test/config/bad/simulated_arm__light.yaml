@@ -1,0 +1,2 @@
+# expect: 'light': must be one of 'ideal' 'changed'
+light: dusk

@@ -1,0 +1,3 @@
+# expect: 'frames.arm_base'
+frames:
+  arm_base: /arm_base

@@ -1,0 +1,3 @@
+# expect: 'registration.method': must be one of
+registration:
+  method: surf

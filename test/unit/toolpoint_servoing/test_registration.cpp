@@ -1,0 +1,223 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <Eigen/Core>
+
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "planetary_perception/toolpoint_servoing/msac.h"
+#include "planetary_perception/toolpoint_servoing/registration.h"
+#include "planetary_perception/toolpoint_servoing/seqslam.h"
+#include "planetary_perception/world/closeup.h"
+
+namespace tp = planetary_perception::toolpoint;
+namespace world = planetary_perception::world;
+
+namespace {
+
+// A textured image: smoothed noise at two scales, so that every patch is distinctive.
+cv::Mat texture(int w, int h, int seed) {
+  cv::Mat a(h, w, CV_32F), b(h, w, CV_32F);
+  cv::theRNG().state = static_cast<std::uint64_t>(seed);
+  cv::randu(a, 0, 1);
+  cv::randu(b, 0, 1);
+  cv::GaussianBlur(a, a, cv::Size(0, 0), 2.0);
+  cv::GaussianBlur(b, b, cv::Size(0, 0), 8.0);
+  cv::Mat out;
+  cv::normalize(a + 2 * b, out, 0, 255, cv::NORM_MINMAX);
+  out.convertTo(out, CV_8U);
+  return out;
+}
+
+cv::Mat warp(const cv::Mat& image, const tp::Similarity& s, cv::Size size) {
+  cv::Mat M, out;
+  cv::eigen2cv(Eigen::Matrix<double, 2, 3>(s.matrix()), M);
+  cv::warpAffine(image, out, M, size, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return out;
+}
+
+tp::RegistrationOptions options(const std::string& method) {
+  tp::RegistrationOptions o;
+  o.method = method;
+  return o;
+}
+
+}  // namespace
+
+TEST(Similarity, ComposeInverseAndAffineRoundTrip) {
+  const tp::Similarity a{1.3, 0.4, 12, -7}, b{0.8, -1.1, -3, 25};
+  const cv::Point2d p(31, -17);
+  const cv::Point2d ab = a.compose(b).apply(p), direct = a.apply(b.apply(p));
+  EXPECT_NEAR(ab.x, direct.x, 1e-9);
+  EXPECT_NEAR(ab.y, direct.y, 1e-9);
+  const cv::Point2d back = a.inverse().apply(a.apply(p));
+  EXPECT_NEAR(back.x, p.x, 1e-9);
+  EXPECT_NEAR(back.y, p.y, 1e-9);
+  const tp::Similarity c = tp::Similarity::fromAffine(a.matrix());
+  EXPECT_NEAR(c.scale, a.scale, 1e-12);
+  EXPECT_NEAR(c.rotation_rad, a.rotation_rad, 1e-12);
+  EXPECT_NEAR(tp::cornerError(a.matrix(), c.matrix(), 100, 80), 0.0, 1e-9);
+}
+
+TEST(Msac, RecoversSimilarityAmongOutliers) {
+  const tp::Similarity truth{1.1, 0.2, 14, -9};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 400), noise(-0.5, 0.5);
+  std::vector<tp::Correspondence> c;
+  for (int i = 0; i < 100; ++i) {
+    const cv::Point2d q(u(rng), u(rng));
+    const cv::Point2d r = i % 10 < 6 ? cv::Point2d(u(rng), u(rng))  // 60 % outliers
+                                     : truth.apply(q) + cv::Point2d(noise(rng), noise(rng));
+    c.push_back({cv::Point2f(q), cv::Point2f(r), 0});
+  }
+  const auto result = tp::estimateSimilarityMsac(c, tp::MsacOptions{});
+  ASSERT_TRUE(result) << result.error();
+  EXPECT_EQ(result->inliers.size(), 40u);
+  EXPECT_LT(tp::cornerError(result->model.matrix(), truth.matrix(), 400, 400), 1.0);
+  EXPECT_FALSE(tp::estimateSimilarityMsac({c[0]}, tp::MsacOptions{}));
+}
+
+TEST(PatchNormalise, ZeroMeanUnitDeviationAndFloor) {
+  cv::Mat image;
+  texture(120, 100, 1).convertTo(image, CV_32F, 1.0 / 255);
+  const cv::Mat n = tp::patchNormalise(image, 11, 0.1);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(n(cv::Rect(20, 20, 80, 60)), mean, sd);
+  EXPECT_NEAR(mean[0], 0.0, 0.2);
+  // A flat image: the floor keeps the result finite and zero.
+  const cv::Mat flat = tp::patchNormalise(cv::Mat(50, 50, CV_32F, cv::Scalar(0.5)), 11, 0.1);
+  EXPECT_LT(cv::norm(flat, cv::NORM_INF), 1e-5);
+}
+
+class RegistrationMethods : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RegistrationMethods, IdentityIsRecovered) {
+  const cv::Mat image = texture(480, 360, 2);
+  const auto r = tp::makeRegistrar(options(GetParam()));
+  ASSERT_TRUE(r);
+  const tp::Registration reg = r->registerImages(image, image);
+  ASSERT_TRUE(reg.ok()) << reg.message;
+  EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), tp::Similarity{}.matrix(), 480, 360), 1.0);
+}
+
+TEST_P(RegistrationMethods, KnownSimilarityIsRecovered) {
+  const cv::Mat reference = texture(600, 450, 3);
+  // query -> reference: 6 degrees, 5 % larger, shifted; the query is the reference seen through the inverse.
+  const tp::Similarity truth{1.05, 6 * M_PI / 180, 40, -25};
+  const cv::Mat query = warp(reference, truth.inverse(), cv::Size(480, 360));
+  const auto r = tp::makeRegistrar(options(GetParam()));
+  // Roughly known, as in the toolpoint case: 2 degrees and 2 % off.
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = {1.03, 4 * M_PI / 180, 0, 0};
+  const tp::Registration reg = r->registerImages(query, reference, prior);
+  ASSERT_TRUE(reg.ok()) << reg.message;
+  EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth.matrix(), 480, 360), 2.0);
+  EXPECT_GT(reg.inliers, 6);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, RegistrationMethods, ::testing::Values("seqslam", "sift", "orb", "akaze"));
+
+TEST(SeqSlam, SsdAndSadAgreeOnAShift) {
+  const cv::Mat reference = texture(200, 160, 4);
+  const tp::Similarity truth{1, 0, 9, -6};
+  const cv::Mat query = warp(reference, truth.inverse(), cv::Size(200, 160));
+  cv::Mat q, r;
+  query.convertTo(q, CV_32F, 1.0 / 255);
+  reference.convertTo(r, CV_32F, 1.0 / 255);
+  tp::SeqSlamOptions o;
+  o.trajectory_length = 40;
+  o.trajectory_points = 3;
+  o.patch_size = 21;
+  const cv::Mat qn = tp::patchNormalise(q, 11, 0.1), rn = tp::patchNormalise(r, 11, 0.1);
+  const auto fast = tp::seqslamCorrespondences(qn, rn, o);
+  o.difference = "sad";
+  const auto slow = tp::seqslamCorrespondences(qn, rn, o);
+  ASSERT_EQ(fast.size(), slow.size());
+  ASSERT_GT(fast.size(), 4u);
+  int agree = 0;
+  for (size_t i = 0; i < fast.size(); ++i) {
+    const cv::Point2d want = truth.apply(cv::Point2d(fast[i].query));
+    EXPECT_LT(cv::norm(cv::Point2d(fast[i].reference) - want), 1.0) << i;
+    agree += cv::norm(fast[i].reference - slow[i].reference) < 1.0;
+  }
+  EXPECT_EQ(agree, static_cast<int>(fast.size()));
+}
+
+TEST(Registration, BadInputAndOptions) {
+  const auto r = tp::makeRegistrar(options("seqslam"));
+  const cv::Mat image = texture(100, 100, 5);
+  EXPECT_EQ(r->registerImages(cv::Mat(), image).status, tp::RegistrationStatus::kBadInput);
+  EXPECT_EQ(r->registerImages(cv::Mat(20, 20, CV_8U), image).status, tp::RegistrationStatus::kBadInput);
+  EXPECT_EQ(r->registerImages(cv::Mat(100, 100, CV_32F), image).status, tp::RegistrationStatus::kBadInput);
+  std::string why;
+  auto o = options("surf");
+  EXPECT_FALSE(tp::makeRegistrar(o, &why));
+  EXPECT_NE(why.find("method"), std::string::npos);
+  o = options("seqslam");
+  o.seqslam.trajectory_length = 99;
+  EXPECT_FALSE(tp::makeRegistrar(o, &why));
+  EXPECT_NE(why.find("trajectory_length"), std::string::npos);
+}
+
+TEST(Registration, CriteriaRejectAWrongRotation) {
+  const cv::Mat reference = texture(600, 450, 6);
+  const tp::Similarity truth{1.0, 25 * M_PI / 180, 30, 10};
+  const cv::Mat query = warp(reference, truth.inverse(), cv::Size(480, 360));
+  // A feature method finds the 25 degrees, which the zero-rotation prior does not allow.
+  const tp::Registration reg = tp::makeRegistrar(options("sift"))->registerImages(query, reference);
+  EXPECT_EQ(reg.status, tp::RegistrationStatus::kCriteriaFailed) << reg.message;
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = truth;
+  EXPECT_TRUE(tp::makeRegistrar(options("sift"))->registerImages(query, reference, prior).ok());
+}
+
+TEST(Registration, SyntheticMultimodalCloseup) {
+  world::CloseupConfig c;
+  c.target_rotation_deg = 8;
+  c.target_modality = world::Modality::kAlbedo;
+  const auto pair = world::renderCloseup(c);
+  ASSERT_TRUE(pair) << pair.error();
+  const tp::Similarity truth = tp::Similarity::fromAffine(pair->A_target_context).inverse();
+  // Scale and rotation roughly known, and where the arm camera looks to within 10 px: the context
+  // view is cropped around it, else the close-up is too small in it.
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = {truth.scale * 1.03, truth.rotation_rad + 0.03, truth.tx + 10, truth.ty - 5};
+  prior.translation_known = true;
+  auto o = options("seqslam");
+  o.reference_crop_factor = 2;
+  const tp::Registration reg = tp::makeRegistrar(o)->registerImages(pair->target, pair->context, prior);
+  ASSERT_TRUE(reg.ok()) << reg.message;
+  EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth.matrix(), pair->target.cols, pair->target.rows),
+            10.0);
+}
+
+// Real multimodal pairs (RGB onto near-infrared; ../shared/data/vis_nir_registration), a slice:
+// one pair per scene, with a prior 4 degrees and 4 % off as the toolpoint case would know it.
+TEST(Registration, RealVisibleOntoNearInfrared) {
+  const std::string root = std::string(PP_SHARED_DATA_DIR) + "/vis_nir_registration";
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "no VIS-NIR pairs in " << root << " (../shared/data)";
+  for (const std::string scene : {"field", "forest", "indoor"}) {
+    const std::string stem = root + "/" + scene + "/" + (scene == "indoor" ? "0000" : "0001");
+    const cv::Mat rgb = cv::imread(stem + "_rgb.jpg"), nir = cv::imread(stem + "_nir.jpg", cv::IMREAD_GRAYSCALE);
+    std::ifstream in(stem + "_nir.txt");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (char& c : text)
+      if (c == '[' || c == ']') c = ' ';
+    std::istringstream numbers(text);
+    Eigen::Matrix<double, 2, 3> truth;
+    for (int i = 0; i < 6; ++i) numbers >> truth(i / 3, i % 3);
+    ASSERT_FALSE(rgb.empty() || nir.empty() || numbers.fail()) << stem;
+    const tp::Similarity t = tp::Similarity::fromAffine(truth);
+    tp::RegistrationPrior prior;
+    prior.query_to_reference = {t.scale * 1.04, t.rotation_rad - 4 * M_PI / 180, t.tx, t.ty};
+    const tp::Registration reg = tp::makeRegistrar(options("seqslam"))->registerImages(rgb, nir, prior);
+    ASSERT_TRUE(reg.ok()) << stem << ": " << reg.message;
+    EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, rgb.cols, rgb.rows), 10.0) << stem;
+  }
+}
