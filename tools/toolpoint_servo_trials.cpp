@@ -39,7 +39,7 @@ struct Settings {
   double min_sensor_height_m = 0.35;
   double success_fraction = 0.10;  ///< of the image width: the paper's success bar
   tp::RegistrationOptions registration;
-  int first_max_dimension_px = 800;  ///< of the first registration, onto the whole context image
+  int first_max_dimension_px = 400;  ///< of the first registration (the query's side), onto the whole context image
   tp::ServoOptions servo;
   bool context_distance = true;  ///< give the controller the context camera's distance estimate
   bool verbose = false;
@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
   // the context is cropped to twice its footprint and the query gets max_dimension_px.
   tp::RegistrationOptions registration;
   double crop_factor = 2.0;
-  int max_dimension = registration.max_dimension_px, first_max_dimension = 800, passes = registration.passes;
+  int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
   bool verbose = false, no_context_distance = false;
   pp::CommandLine cli(
       "toolpoint_servo_trials",
@@ -244,7 +244,7 @@ int main(int argc, char** argv) {
   cli.option("method", method, "registration: seqslam, sift, orb or akaze");
   cli.option("max-dimension", max_dimension, "registration's max_dimension_px (with a crop: the query's side)");
   cli.option("first-max-dimension", first_max_dimension,
-             "max_dimension_px of the first registration (the whole context image, the larger side)");
+             "max_dimension_px of the first registration (onto the whole context image; the query's side)");
   cli.option("crop-factor", crop_factor, "registration's reference_crop_factor (0: the whole context image)");
   cli.option("passes", passes, "registration passes");
   int scale_steps = 0;
