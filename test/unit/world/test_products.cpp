@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ncc.h"
 #include "planetary_perception/common/labels.h"
 #include "planetary_perception/world/closeup.h"
 #include "planetary_perception/world/export.h"
@@ -22,16 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double ncc(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
-  cv::Scalar ma, sa, mb, sb;
-  cv::meanStdDev(a, ma, sa, mask);
-  cv::meanStdDev(b, mb, sb, mask);
-  cv::Mat fa, fb;
-  a.convertTo(fa, CV_64F);
-  b.convertTo(fb, CV_64F);
-  cv::Mat prod = (fa - ma[0]).mul(fb - mb[0]);
-  return cv::mean(prod, mask)[0] / (sa[0] * sb[0]);
-}
+using test::ncc;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "ncc.h"
 #include "planetary_perception/world/simulated_arm.h"
 
 using namespace planetary_perception;
@@ -28,16 +29,7 @@ std::unique_ptr<SimulatedArm> makeArm(const SimulatedArmConfig& c) {
   return arm.ok() ? std::move(arm.value()) : nullptr;
 }
 
-double ncc(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
-  cv::Scalar ma, sa, mb, sb;
-  cv::meanStdDev(a, ma, sa, mask);
-  cv::meanStdDev(b, mb, sb, mask);
-  cv::Mat fa, fb;
-  a.convertTo(fa, CV_64F);
-  b.convertTo(fb, CV_64F);
-  cv::Mat prod = (fa - ma[0]).mul(fb - mb[0]);
-  return cv::mean(prod, mask)[0] / (sa[0] * sb[0]);
-}
+using test::ncc;
 
 }  // namespace
 
