@@ -10,6 +10,7 @@
 // holds still.
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -150,16 +151,23 @@ struct Rig {
   };
   Outcome run(const pp::ServoToTargetGoal& goal, double timeout_s = 90) {
     Outcome out;
-    std::mutex m;
+    // Shared with the callback, which a spinner thread may still run after this returns.
+    struct Received {
+      std::mutex m;
+      std::vector<pp::ServoToTargetFeedback> feedback;
+    };
+    const auto received = std::make_shared<Received>();
     client.sendGoal(goal, Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
-                    [&](const pp::ServoToTargetFeedbackConstPtr& f) {
-                      std::lock_guard<std::mutex> lock(m);
-                      out.feedback.push_back(*f);
+                    [received](const pp::ServoToTargetFeedbackConstPtr& f) {
+                      std::lock_guard<std::mutex> lock(received->m);
+                      received->feedback.push_back(*f);
                     });
     EXPECT_TRUE(client.waitForResult(ros::Duration(timeout_s))) << "no result within " << timeout_s << " s";
     out.state = client.getState();
     if (client.getResult()) out.result = *client.getResult();
-    std::lock_guard<std::mutex> lock(m);
+    client.stopTrackingGoal();
+    std::lock_guard<std::mutex> lock(received->m);
+    out.feedback = received->feedback;
     return out;
   }
 
@@ -363,12 +371,13 @@ TEST(ToolpointServoNode, ACancelledGoalIsPreemptedAndTheArmHolds) {
   rig.place(0.06, -0.05, 0.6, 10 * kDeg);
   pp::ServoToTargetGoal goal = rig.goal();
   goal.roi = roi(344, 268, 192, 144);
-  std::atomic<int> feedback{0};
+  // Shared with the callback, which a spinner thread may still run after this test.
+  const auto feedback = std::make_shared<std::atomic<int>>(0);
   rig.client.sendGoal(goal, Client::SimpleDoneCallback(), Client::SimpleActiveCallback(),
-                      [&](const pp::ServoToTargetFeedbackConstPtr&) { ++feedback; });
+                      [feedback](const pp::ServoToTargetFeedbackConstPtr&) { ++*feedback; });
   const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(60);
-  while (feedback == 0 && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
-  ASSERT_GT(feedback, 0) << "no feedback";
+  while (*feedback == 0 && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
+  ASSERT_GT(*feedback, 0) << "no feedback";
   rig.client.cancelGoal();
   ASSERT_TRUE(rig.client.waitForResult(ros::Duration(30)));
   EXPECT_EQ(rig.client.getState(), State::PREEMPTED);
@@ -377,6 +386,7 @@ TEST(ToolpointServoNode, ACancelledGoalIsPreemptedAndTheArmHolds) {
   const pp::Pose held = rig.truth();
   ros::WallDuration(2.0).sleep();
   EXPECT_LT((rig.truth().translation() - held.translation()).norm(), 1e-9) << "the arm moved after the cancel";
+  rig.client.stopTrackingGoal();
 }
 
 int main(int argc, char** argv) {
