@@ -26,6 +26,7 @@ find_package(catkin REQUIRED COMPONENTS
   roscpp
   sensor_msgs
   std_msgs
+  std_srvs
   tf2
   tf2_msgs
   tf2_ros
@@ -33,7 +34,7 @@ find_package(catkin REQUIRED COMPONENTS
 
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core dnn features2d imgcodecs imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS calib3d core dnn features2d imgcodecs imgproc)
 find_package(PCL REQUIRED COMPONENTS common io)
 find_package(Ceres REQUIRED)
 find_package(GDAL REQUIRED)
@@ -65,6 +66,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
+    ${PROJECT_NAME}_stereo_slam
     ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib
@@ -79,6 +81,7 @@ catkin_package(
     roscpp
     sensor_msgs
     std_msgs
+    std_srvs
     tf2
     tf2_msgs
     tf2_ros
@@ -92,7 +95,7 @@ include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_I
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common segmentation skyline_localization toolpoint_servoing tube_localization world)
+set(PP_MODULES common segmentation skyline_localization stereo_slam toolpoint_servoing tube_localization world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
@@ -126,6 +129,21 @@ add_library(${PROJECT_NAME}_skyline_localization
 )
 target_link_libraries(${PROJECT_NAME}_skyline_localization PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} GDAL::GDAL
   Threads::Threads yaml-cpp)
+
+# Stereo SLAM: disparity-aided stereo tracking, keyframes, bundle adjustment, loop closure.
+add_library(${PROJECT_NAME}_stereo_slam
+  src/stereo_slam/bundle_adjustment.cpp
+  src/stereo_slam/datasets.cpp
+  src/stereo_slam/features.cpp
+  src/stereo_slam/map.cpp
+  src/stereo_slam/place_recognition.cpp
+  src/stereo_slam/pose_graph.cpp
+  src/stereo_slam/slam.cpp
+  src/stereo_slam/slam_options.cpp
+  src/stereo_slam/trajectory.cpp
+)
+target_link_libraries(${PROJECT_NAME}_stereo_slam PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES} Ceres::ceres
+  yaml-cpp)
 
 # Toolpoint servoing: SeqSLAM / feature registration with MSAC, the servo controller.
 add_library(${PROJECT_NAME}_toolpoint_servoing
@@ -180,7 +198,7 @@ add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${cat
 
 # ---- nodes ---------------------------------------------------------------------------------------
 set(PP_NODES demo_report depot_publisher rover_frames segmentation simulated_arm skyline_localization
-  skyline_query_publisher toolpoint_servo tube_localization)
+  skyline_query_publisher stereo_slam toolpoint_servo tube_localization)
 foreach(node ${PP_NODES})
   add_executable(${node} nodes/${node}_node.cpp)
   target_link_libraries(${node} ${PROJECT_NAME}_ros)
@@ -191,6 +209,7 @@ target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
 target_link_libraries(simulated_arm ${PROJECT_NAME}_world)
 target_link_libraries(skyline_localization ${PROJECT_NAME}_skyline_localization)
 target_link_libraries(skyline_query_publisher ${PROJECT_NAME}_skyline_localization)
+target_link_libraries(stereo_slam ${PROJECT_NAME}_stereo_slam)
 target_link_libraries(toolpoint_servo ${PROJECT_NAME}_toolpoint_servoing)
 target_link_libraries(tube_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization)
 
@@ -225,6 +244,10 @@ target_link_libraries(toolpoint_registration_eval ${PROJECT_NAME}_toolpoint_serv
 add_executable(toolpoint_servo_trials tools/toolpoint_servo_trials.cpp)
 target_link_libraries(toolpoint_servo_trials ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world Threads::Threads)
 
+add_executable(stereo_slam_bench bench/stereo_slam_bench.cpp)
+target_link_libraries(stereo_slam_bench ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_world)
+add_executable(stereo_slam_vocabulary tools/stereo_slam_vocabulary.cpp)
+target_link_libraries(stereo_slam_vocabulary ${PROJECT_NAME}_stereo_slam)
 add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
 target_link_libraries(tube_localization_bench ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
@@ -236,14 +259,18 @@ foreach(tool ${PP_ROS_TOOLS})
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} ${PROJECT_NAME}_world ${PROJECT_NAME}_ros)
 endforeach()
+# Runs the SLAM on datasets (EuRoC, KITTI, the world's) and on bags.
+add_executable(stereo_slam_eval tools/stereo_slam_eval.cpp)
+target_link_libraries(stereo_slam_eval ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_ros)
 
 # ---- install -----------------------------------------------------------------------------------
 set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval skyline_database_build
-  skyline_localization_bench skyline_localization_eval skyline_render_queries toolpoint_registration_bench toolpoint_registration_eval toolpoint_servo_trials tube_localization_bench tube_localization_eval world_bench)
+  skyline_localization_bench skyline_localization_eval skyline_render_queries stereo_slam_bench stereo_slam_eval stereo_slam_vocabulary toolpoint_registration_bench toolpoint_registration_eval toolpoint_servo_trials tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
+  ${PROJECT_NAME}_stereo_slam
   ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -294,6 +321,19 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo_geometry test/unit/toolpoint_servoing/test_servo_geometry.cpp)
   target_link_libraries(test_servo_geometry ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
 
+  catkin_add_gtest(test_stereo_slam
+    test/unit/stereo_slam/test_bundle_adjustment.cpp
+    test/unit/stereo_slam/test_datasets.cpp
+    test/unit/stereo_slam/test_features.cpp
+    test/unit/stereo_slam/test_place_recognition.cpp
+    test/unit/stereo_slam/test_pose_graph.cpp
+    test/unit/stereo_slam/test_slam.cpp
+    test/unit/stereo_slam/test_trajectory.cpp
+  )
+  target_link_libraries(test_stereo_slam ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_world gtest_main)
+  target_compile_definitions(test_stereo_slam PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}"
+    PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")
+
   catkin_add_gtest(test_skyline_localization
     test/unit/skyline_localization/test_delineation.cpp
     test/unit/skyline_localization/test_dem.cpp
@@ -305,8 +345,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
-  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_toolpoint_servoing
-    ${PROJECT_NAME}_world gtest_main)
+  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_stereo_slam
+    ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
   # No module file includes a ROS header and no module library links a ROS library.
@@ -484,6 +524,24 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_sequence_replay)
   add_rostest(test/ros/sequence_replay.test DEPENDENCIES test_sequence_replay
     ARGS bag:=${PP_TEST_SEQUENCE}/sequence.bag euroc:=${PP_TEST_SEQUENCE})
+
+  # The stereo SLAM node on a 40-frame sequence (the 40 m x 50 m site, construction rig at 484x366, no
+  # mast pans; about 6 s to render) replayed from a bag against its ground truth, and on bad input
+  # published directly.
+  set(PP_TEST_SLAM_SEQUENCE ${CMAKE_BINARY_DIR}/test_data/slam_sequence)
+  add_custom_command(OUTPUT ${PP_TEST_SLAM_SEQUENCE}/sequence.bag
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${PP_TEST_SLAM_SEQUENCE}
+    COMMAND world_sequence --out ${PP_TEST_SLAM_SEQUENCE} --bag ${PP_TEST_SLAM_SEQUENCE}/sequence.bag
+      --rig construction --frames 40 --pan-every 0 --quiet
+    DEPENDS world_sequence
+    COMMENT "Rendering the stereo SLAM test sequence")
+  add_custom_target(pp_test_slam_sequence DEPENDS ${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
+  add_executable(test_stereo_slam_node EXCLUDE_FROM_ALL test/ros/test_stereo_slam_node.cpp)
+  target_link_libraries(test_stereo_slam_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_stereo_slam)
+  add_dependencies(test_stereo_slam_node stereo_slam pp_test_slam_sequence)
+  add_dependencies(tests test_stereo_slam_node)
+  add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node
+    ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
 
   # The toolpoint servo against the simulated arm: pose setpoints and twists to the target, bad goals.
   add_rostest_gtest(test_toolpoint_servo_node test/ros/toolpoint_servo.test test/ros/test_toolpoint_servo.cpp)

@@ -43,8 +43,9 @@ test: build
 	/usr/bin/python3 $(ROOT)/scripts/test_summary.py $(RESULTS) --log $(WS)/run_tests.log \
 	  --expected $$($(MAKE) -s -C $(WS)/build/$(PKG) help | grep -cE '_run_tests_$(PKG)_(gtest|rostest)_')
 
-# The depot (and its map) and the skyline DEM with its queries; make_demo_data.sh makes what is missing.
-DEMO_DATA := $(ROOT)/data/demo_depot_map/depot_map.yaml $(ROOT)/data/demo_skyline/queries/queries.yaml
+# The depot (and its map), the skyline DEM with its queries and the SLAM sequence; make_demo_data.sh makes what is missing.
+DEMO_DATA := $(ROOT)/data/demo_depot_map/depot_map.yaml $(ROOT)/data/demo_skyline/queries/queries.yaml \
+  $(ROOT)/data/demo_sequence/sequence.bag
 $(DEMO_DATA) &:
 	bash $(ROOT)/scripts/make_demo_data.sh $(WS)/devel/lib/$(PKG) $(ROOT)/data
 

@@ -47,3 +47,9 @@ servo_goals:
     ground_truth: simulated_arm/ground_truth/toolpoint_camera_pose
     target_px: [540.0, 400.0]
     timeout_s: 120.0
+# Stereo SLAM on data/demo_sequence (60 pairs, 12 s of the loop over the synthetic site, replayed
+# under /slam_demo): the base's odometry against the sequence's ground truth.
+slam_topics:
+  - odometry: slam_demo/stereo_slam/odometry
+    ground_truth: slam_demo/ground_truth/base_pose
+    timeout_s: 180.0

@@ -37,6 +37,17 @@
     <arg name="with_rover_frames" value="true"/>
     <arg name="context_camera" value="simulated_mast_camera"/>
   </include>
+  <!-- Stereo SLAM on a short drive over the synthetic site (data/demo_sequence, rendered once by
+       make demo): the bag replayed under /slam_demo, with a tf tree of its own (/slam_demo/tf:
+       map -> odom -> base_link -> mast_link -> cameras) apart from the rover's; demo_report prints
+       the odometry against the bag's ground truth. -->
+  <arg name="slam_sequence" default="$(find planetary_perception)/data/demo_sequence/sequence.bag"/>
+  <group ns="slam_demo">
+    <remap from="/tf" to="/slam_demo/tf"/>
+    <remap from="/tf_static" to="/slam_demo/tf_static"/>
+    <include file="$(find planetary_perception)/launch/stereo_slam.launch"/>
+    <node pkg="rosbag" type="play" name="player" args="--quiet --delay 5 --prefix /slam_demo $(arg slam_sequence)"/>
+  </group>
   <!-- headless: the report ends the launch; with rviz, the launch runs on until Ctrl-C. -->
   <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="$(arg headless)">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>

@@ -3,9 +3,15 @@
 // Each node adds its results here.
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
 
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <ros/topic.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -108,6 +114,83 @@ bool reportServo(const pp::DemoReportConfig::ServoGoal& cfg, ros::NodeHandle& nh
   return result->success;
 }
 
+/// A SLAM's odometry and the ground truth of the sequence it runs on, collected from the start
+/// (the bag plays while the other items are waited for) on a queue of their own.
+class SlamRecorder {
+ public:
+  SlamRecorder(ros::NodeHandle& nh, const pp::DemoReportConfig::SlamTopic& cfg) : cfg_(cfg) {
+    ros::NodeHandle own(nh);
+    own.setCallbackQueue(&queue_);
+    odometry_sub_ = own.subscribe<nav_msgs::Odometry>(cfg.odometry, 1000, [this](const nav_msgs::OdometryConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      odometry_[m->header.stamp] = pp::glue::toPose(m->pose.pose);
+    });
+    truth_sub_ = own.subscribe<geometry_msgs::PoseStamped>(cfg.ground_truth, 1000,
+                                                           [this](const geometry_msgs::PoseStampedConstPtr& m) {
+                                                             std::lock_guard<std::mutex> lock(mutex_);
+                                                             truth_[m->header.stamp] = pp::glue::toPose(m->pose);
+                                                             last_truth_ = ros::WallTime::now();
+                                                           });
+    spinner_.start();
+  }
+
+  /// Waits for the odometry of the last ground-truth stamp (no new ground truth for 3 s), then
+  /// prints; false when no odometry came.
+  bool report(ros::NodeHandle& nh) {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(cfg_.timeout_s);
+    const auto done = [this] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return !truth_.empty() && (ros::WallTime::now() - last_truth_).toSec() > 3.0 &&
+             odometry_.count(truth_.rbegin()->first) > 0;
+    };
+    while (ros::ok() && !done() && ros::WallTime::now() < until) ros::WallDuration(0.1).sleep();
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string name = nh.resolveName(cfg_.odometry);
+    if (odometry_.empty()) {
+      std::printf("\n%s: MISSING (no odometry within %.0f s; %zu ground-truth poses on %s)\n", name.c_str(),
+                  cfg_.timeout_s, truth_.size(), nh.resolveName(cfg_.ground_truth).c_str());
+      return false;
+    }
+    // The SLAM's map is the base's first pose: compare both relative to the first pose tracked.
+    const ros::Time first = odometry_.begin()->first, last = odometry_.rbegin()->first;
+    const auto t0 = truth_.find(first), t1 = truth_.find(last);
+    if (t0 == truth_.end() || t1 == truth_.end()) {
+      std::printf("\n%s: %zu poses, ground truth MISSING at their stamps on %s\n", name.c_str(), odometry_.size(),
+                  nh.resolveName(cfg_.ground_truth).c_str());
+      return false;
+    }
+    double sum2 = 0, path_m = 0;
+    const pp::Pose E0 = odometry_.begin()->second.inverse(), G0 = t0->second.inverse();
+    std::optional<Eigen::Vector3d> previous;
+    for (const auto& [stamp, T] : odometry_) {
+      const auto g = truth_.find(stamp);
+      if (g == truth_.end()) continue;
+      const Eigen::Vector3d p = (G0 * g->second).translation();
+      sum2 += ((E0 * T).translation() - p).squaredNorm();
+      if (previous) path_m += (p - *previous).norm();
+      previous = p;
+    }
+    const pp::PoseDistance end = pp::poseDistance(E0 * odometry_.rbegin()->second, G0 * t1->second);
+    std::printf(
+        "\n%s: %zu of %zu pairs tracked, %.2f m driven (%.1f s); against %s relative to the first pose: final "
+        "error %.1f mm, %.2f deg (%.2f %% of the distance), RMS position error %.1f mm\n",
+        name.c_str(), odometry_.size(), truth_.size(), path_m, (last - first).toSec(),
+        nh.resolveName(cfg_.ground_truth).c_str(), 1e3 * end.translation_m, end.rotation_rad * 180.0 / M_PI,
+        path_m > 0 ? 100.0 * end.translation_m / path_m : 0.0,
+        1e3 * std::sqrt(sum2 / static_cast<double>(odometry_.size())));
+    return true;
+  }
+
+ private:
+  pp::DemoReportConfig::SlamTopic cfg_;
+  ros::CallbackQueue queue_;
+  ros::AsyncSpinner spinner_{1, &queue_};
+  ros::Subscriber odometry_sub_, truth_sub_;
+  std::mutex mutex_;
+  std::map<ros::Time, pp::Pose> odometry_, truth_;
+  ros::WallTime last_truth_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -118,6 +201,8 @@ int main(int argc, char** argv) {
     const auto cfg = pp::glue::loadConfig<pp::DemoReportConfig>(pnh);
     tf2_ros::Buffer buffer;
     tf2_ros::TransformListener listener(buffer);
+    std::vector<std::unique_ptr<SlamRecorder>> slams;
+    for (const auto& slam : cfg.slam_topics) slams.push_back(std::make_unique<SlamRecorder>(nh, slam));
 
     std::printf("\n== planetary_perception demo ==\n");
     for (const auto& group : cfg.groups) {
@@ -242,6 +327,8 @@ int main(int argc, char** argv) {
           g.x(), g.y(), true_heading * 180.0 / M_PI, std::hypot(p.x - g.x(), p.y - g.y()), sigma_m, heading_error_deg,
           sigma_deg, fix->skyline_range_m);
     }
+    for (auto& slam : slams)
+      if (!slam->report(nh)) ++missing;
     for (const auto& servo : cfg.servo_goals)
       if (!reportServo(servo, nh, buffer, cfg.timeout_s)) ++missing;
     std::printf("\n");

@@ -3,7 +3,7 @@
 # bytes), each part only when it is missing. Called by `make demo`.
 #   usage: bash scripts/make_demo_data.sh DEVEL_LIB_DIR DATA_DIR
 set -euo pipefail
-bin=${1:?devel lib folder with world_capture_grid, depot_map_build and skyline_render_queries}
+bin=${1:?devel lib folder with world_capture_grid, depot_map_build, skyline_render_queries and world_sequence}
 data=${2:?data folder}
 if [[ ! -f $data/demo_depot/index.yaml ]]; then
   tmp="$data/.demo_depot.tmp"
@@ -23,6 +23,16 @@ if [[ ! -f $data/demo_depot_map/depot_map.yaml ]]; then
   "$bin/depot_map_build" --data "$data/demo_depot" --out "$tmp" --density dense --light all \
     --rig grasshopper --distances 1 --heights 1.6 > /dev/null
   mv "$tmp" "$data/demo_depot_map"
+fi
+if [[ ! -f $data/demo_sequence/sequence.bag ]]; then
+  tmp="$data/.demo_sequence.tmp"
+  rm -rf "$tmp"
+  # A short drive for stereo_slam: 60 pairs (12 s at 0.4 m/s, about 5 m of the 10 m x 7 m loop) over
+  # the 40 m x 50 m site, construction rig (484x366), no mast pans; the EuRoC layout and a bag.
+  "$bin/world_sequence" --out "$tmp" --bag "$tmp/sequence.bag" --rig construction --frames 60 --pan-every 0 \
+    --quiet > /dev/null
+  rm -rf "$data/demo_sequence"
+  mv "$tmp" "$data/demo_sequence"
 fi
 if [[ ! -f $data/demo_skyline/queries/queries.yaml ]]; then
   tmp="$data/.demo_skyline.tmp"

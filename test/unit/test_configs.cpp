@@ -15,6 +15,7 @@
 #include "planetary_perception/common/static_frames.h"
 #include "planetary_perception/segmentation/segmentation_config.h"
 #include "planetary_perception/skyline_localization/skyline_localization_config.h"
+#include "planetary_perception/stereo_slam/stereo_slam_node_config.h"
 #include "planetary_perception/toolpoint_servoing/toolpoint_servo_config.h"
 #include "planetary_perception/tube_localization/tube_localization_config.h"
 #include "planetary_perception/world/depot_publisher_config.h"
@@ -35,6 +36,7 @@ const std::map<std::string, std::function<void(ConfigReader&)>>& loaders() {
       {"segmentation_sky", [](ConfigReader& r) { segmentation::SegmentationConfig::fromConfig(r); }},
       {"skyline_localization", [](ConfigReader& r) { skyline::SkylineLocalizationConfig::fromConfig(r); }},
       {"skyline_query_publisher", [](ConfigReader& r) { SkylineQueryPublisherConfig::fromConfig(r); }},
+      {"stereo_slam", [](ConfigReader& r) { stereo_slam::StereoSlamNodeConfig::fromConfig(r); }},
       {"tube_localization", [](ConfigReader& r) { tube_localization::TubeLocalizationConfig::fromConfig(r); }},
       {"simulated_arm", [](ConfigReader& r) { world::SimulatedArmNodeConfig::fromConfig(r); }},
       {"toolpoint_servo", [](ConfigReader& r) { toolpoint::ToolpointServoConfig::fromConfig(r); }},
@@ -223,6 +225,84 @@ TEST(ShippedConfigs, ToolpointServoFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(servo.max_scale_jump);
   PP_EXPECT_DEFAULT(servo.max_iterations);
   PP_EXPECT_DEFAULT(servo.max_failed_registrations);
+#undef PP_EXPECT_DEFAULT
+}
+
+// config/stereo_slam.yaml holds the node's defaults and the SLAM library's (SlamOptions and its parts).
+TEST(ShippedConfigs, StereoSlamFileHoldsTheStructDefaults) {
+  ConfigReader r = ConfigReader::fromFile((kRoot / "config" / "stereo_slam.yaml").string());
+  const auto file = stereo_slam::StereoSlamNodeConfig::fromConfig(r);
+  r.finish();
+  const stereo_slam::StereoSlamNodeConfig d;
+#define PP_EXPECT_DEFAULT(field) EXPECT_EQ(file.field, d.field) << #field
+  PP_EXPECT_DEFAULT(map_frame);
+  PP_EXPECT_DEFAULT(odom_frame);
+  PP_EXPECT_DEFAULT(base_frame);
+  PP_EXPECT_DEFAULT(camera_frame);
+  PP_EXPECT_DEFAULT(sync);
+  PP_EXPECT_DEFAULT(queue_size);
+  PP_EXPECT_DEFAULT(max_interval_s);
+  PP_EXPECT_DEFAULT(deterministic);
+  PP_EXPECT_DEFAULT(publish_tf);
+  PP_EXPECT_DEFAULT(tf_timeout_s);
+  PP_EXPECT_DEFAULT(time_jump);
+  PP_EXPECT_DEFAULT(unsynced_warning_s);
+  PP_EXPECT_DEFAULT(map_points_min_period_s);
+  PP_EXPECT_DEFAULT(path_min_period_s);
+  PP_EXPECT_DEFAULT(path_max_length);
+  PP_EXPECT_DEFAULT(slam.features.type);
+  PP_EXPECT_DEFAULT(slam.features.akaze_threshold);
+  PP_EXPECT_DEFAULT(slam.features.akaze_octaves);
+  PP_EXPECT_DEFAULT(slam.features.orb_features);
+  PP_EXPECT_DEFAULT(slam.features.orb_levels);
+  PP_EXPECT_DEFAULT(slam.features.orb_scale_factor);
+  PP_EXPECT_DEFAULT(slam.features.max_features);
+  PP_EXPECT_DEFAULT(slam.features.grid_cells_x);
+  PP_EXPECT_DEFAULT(slam.features.grid_cells_y);
+  PP_EXPECT_DEFAULT(slam.stereo.nndr);
+  PP_EXPECT_DEFAULT(slam.stereo.use_disparity);
+  PP_EXPECT_DEFAULT(slam.stereo.disparity_tolerance_px);
+  PP_EXPECT_DEFAULT(slam.stereo.row_tolerance_px);
+  PP_EXPECT_DEFAULT(slam.stereo.min_disparity_px);
+  PP_EXPECT_DEFAULT(slam.stereo.max_disparity_px);
+  PP_EXPECT_DEFAULT(slam.stereo.max_hamming);
+  PP_EXPECT_DEFAULT(slam.disparity.method);
+  PP_EXPECT_DEFAULT(slam.disparity.sgbm_mode);
+  PP_EXPECT_DEFAULT(slam.disparity.num_disparities);
+  PP_EXPECT_DEFAULT(slam.disparity.block_size);
+  PP_EXPECT_DEFAULT(slam.disparity.uniqueness_ratio);
+  PP_EXPECT_DEFAULT(slam.disparity.lr_max_diff_px);
+  PP_EXPECT_DEFAULT(slam.disparity.speckle_window);
+  PP_EXPECT_DEFAULT(slam.disparity.speckle_range);
+  PP_EXPECT_DEFAULT(slam.disparity.scale);
+  PP_EXPECT_DEFAULT(slam.keyframe_disparity);
+  PP_EXPECT_DEFAULT(slam.keep_keyframe_images);
+  PP_EXPECT_DEFAULT(slam.tracking.keyframe_ratio);
+  PP_EXPECT_DEFAULT(slam.tracking.keyframe_min_tracked);
+  PP_EXPECT_DEFAULT(slam.tracking.min_keyframe_gap);
+  PP_EXPECT_DEFAULT(slam.tracking.max_keyframe_gap);
+  PP_EXPECT_DEFAULT(slam.tracking.min_tracked);
+  PP_EXPECT_DEFAULT(slam.tracking.min_init_points);
+  PP_EXPECT_DEFAULT(slam.tracking.search_radius_px);
+  PP_EXPECT_DEFAULT(slam.tracking.max_hamming);
+  PP_EXPECT_DEFAULT(slam.tracking.match_ratio);
+  PP_EXPECT_DEFAULT(slam.tracking.pnp_inlier_px);
+  PP_EXPECT_DEFAULT(slam.tracking.pnp_iterations);
+  PP_EXPECT_DEFAULT(slam.tracking.min_depth_m);
+  PP_EXPECT_DEFAULT(slam.tracking.max_depth_m);
+  PP_EXPECT_DEFAULT(slam.tracking.local_keyframes);
+  PP_EXPECT_DEFAULT(slam.bundle_adjustment.window);
+  PP_EXPECT_DEFAULT(slam.bundle_adjustment.max_iterations);
+  PP_EXPECT_DEFAULT(slam.bundle_adjustment.huber_px);
+  PP_EXPECT_DEFAULT(slam.bundle_adjustment.outlier_px);
+  PP_EXPECT_DEFAULT(slam.loop.enabled);
+  PP_EXPECT_DEFAULT(slam.loop.vocabulary);
+  PP_EXPECT_DEFAULT(slam.loop.min_score);
+  PP_EXPECT_DEFAULT(slam.loop.min_keyframe_separation);
+  PP_EXPECT_DEFAULT(slam.loop.min_inliers);
+  PP_EXPECT_DEFAULT(slam.loop.inlier_px);
+  PP_EXPECT_DEFAULT(slam.pose_graph.max_iterations);
+  PP_EXPECT_DEFAULT(slam.pose_graph.huber);
 #undef PP_EXPECT_DEFAULT
 }
 

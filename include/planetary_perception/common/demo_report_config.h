@@ -54,6 +54,17 @@ struct DemoReportConfig {
     double timeout_s = 120.0;
   };
   std::vector<ServoGoal> servo_goals;
+  /// Stereo SLAM on a replayed sequence: the odometry (nav_msgs/Odometry of the base in the SLAM's
+  /// map, which is the base's first pose) against the sequence's ground truth
+  /// (geometry_msgs/PoseStamped of the base), both collected from the start; printed when the
+  /// odometry of the last ground-truth stamp has arrived, or after timeout_s: the errors relative
+  /// to the first pose tracked. No odometry in time fails the demo.
+  struct SlamTopic {
+    std::string odometry;      ///< e.g. slam_demo/stereo_slam/odometry
+    std::string ground_truth;  ///< e.g. slam_demo/ground_truth/base_pose
+    double timeout_s = 180.0;
+  };
+  std::vector<SlamTopic> slam_topics;
   double timeout_s = 10.0;  ///< wait for each item at most this long [s]
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
@@ -104,6 +115,13 @@ struct DemoReportConfig {
       if (goal.roi.empty() == goal.target_px.empty()) t.fail("roi", "give either roi or target_px");
       t.read("timeout_s", goal.timeout_s, positive<double>());
       c.servo_goals.push_back(goal);
+    }
+    for (ConfigReader& t : r.list("slam_topics")) {
+      SlamTopic topic;
+      t.require("odometry", topic.odometry, nonEmpty());
+      t.require("ground_truth", topic.ground_truth, nonEmpty());
+      t.read("timeout_s", topic.timeout_s, positive<double>());
+      c.slam_topics.push_back(topic);
     }
     r.read("timeout_s", c.timeout_s, positive<double>());
     return c;

@@ -1,0 +1,3 @@
+# expect: 'frames.camera': must not start with '/'
+frames:
+  camera: /fetch_camera_left_optical_frame

@@ -1,0 +1,3 @@
+# expect: 'frames.odom': map, odom and base_link must be three different frames
+frames:
+  odom: map

@@ -1,0 +1,2 @@
+# expect: 'sync': must be one of 'exact' 'approximate'
+sync: nearest

@@ -1,0 +1,461 @@
+// stereo_slam against a real master. A synthetic stereo bag (construction rig, no mast pans)
+// replayed by rosbag play into the node: every pair is processed, ~odometry and tf map ->
+// base_link follow the ground truth of the bag within 5 cm and 2 degrees, ~path, ~map_points and
+// ~keyframes arrive. A second node instance fed directly: bad input (stereo images of two sizes,
+// an unsupported encoding, NaN camera_info, unsynchronised stamps, time going back) is reported on
+// /rosout and in diagnostics, the node carries on and tracks when good pairs return; ~save to an
+// unwritable folder is a failed response saying why; ~reset starts a new map.
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <mutex>
+
+#include <unistd.h>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseArray.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "planetary_perception/SaveMap.h"
+#include "planetary_perception/ros/conversions.h"
+#include "planetary_perception/ros/tf_lookup.h"
+#include "planetary_perception/stereo_slam/slam.h"
+
+namespace pp = planetary_perception;
+namespace ss = planetary_perception::stereo_slam;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// Spins until done() or timeout_s of wall time; returns done().
+bool spinUntil(const std::function<bool()>& done, double timeout_s) {
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  while (ros::ok() && !done() && ros::WallTime::now() < until) {
+    ros::spinOnce();
+    ros::WallDuration(0.01).sleep();
+  }
+  ros::spinOnce();
+  return done();
+}
+
+std::string bagPath() {
+  std::string bag;
+  ros::NodeHandle("~").getParam("bag", bag);
+  return bag;
+}
+
+/// The first frames of the bag: images and camera_info by stamp, and the true base poses.
+struct BagFrames {
+  std::map<ros::Time, sensor_msgs::Image> left, right;
+  std::map<ros::Time, sensor_msgs::CameraInfo> info_left, info_right;
+  std::map<ros::Time, pp::Pose> T_map_base;  ///< /ground_truth/base_pose
+};
+
+const BagFrames& bagFrames() {
+  static const BagFrames frames = [] {
+    BagFrames f;
+    rosbag::Bag bag(bagPath(), rosbag::bagmode::Read);
+    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+      const std::string& topic = m.getTopic();
+      if (topic == "/fetch_camera/left/image_rect") {
+        auto msg = m.instantiate<sensor_msgs::Image>();
+        f.left[msg->header.stamp] = *msg;
+      } else if (topic == "/fetch_camera/right/image_rect") {
+        auto msg = m.instantiate<sensor_msgs::Image>();
+        f.right[msg->header.stamp] = *msg;
+      } else if (topic == "/fetch_camera/left/camera_info") {
+        auto msg = m.instantiate<sensor_msgs::CameraInfo>();
+        f.info_left[msg->header.stamp] = *msg;
+      } else if (topic == "/fetch_camera/right/camera_info") {
+        auto msg = m.instantiate<sensor_msgs::CameraInfo>();
+        f.info_right[msg->header.stamp] = *msg;
+      } else if (topic == "/ground_truth/base_pose") {
+        auto msg = m.instantiate<geometry_msgs::PoseStamped>();
+        f.T_map_base[msg->header.stamp] = pp::glue::toPose(msg->pose);
+      }
+    }
+    return f;
+  }();
+  return frames;
+}
+
+/// Collects what a node publishes: odometry by stamp, the latest path, cloud and keyframes, its
+/// /rosout lines and diagnostics.
+class NodeOutputs {
+ public:
+  explicit NodeOutputs(const std::string& node) : node_("/" + node) {
+    ros::NodeHandle nh;
+    subs_.push_back(
+        nh.subscribe<nav_msgs::Odometry>(node + "/odometry", 200, [this](const nav_msgs::OdometryConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          odometry[m->header.stamp] = *m;
+        }));
+    subs_.push_back(nh.subscribe<nav_msgs::Path>(node + "/path", 5, [this](const nav_msgs::PathConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      path = m;
+    }));
+    subs_.push_back(nh.subscribe<sensor_msgs::PointCloud2>(node + "/map_points", 5,
+                                                           [this](const sensor_msgs::PointCloud2ConstPtr& m) {
+                                                             std::lock_guard<std::mutex> lock(mutex_);
+                                                             cloud = m;
+                                                           }));
+    subs_.push_back(nh.subscribe<geometry_msgs::PoseArray>(node + "/keyframes", 5,
+                                                           [this](const geometry_msgs::PoseArrayConstPtr& m) {
+                                                             std::lock_guard<std::mutex> lock(mutex_);
+                                                             keyframes = m;
+                                                           }));
+    subs_.push_back(nh.subscribe<rosgraph_msgs::Log>("/rosout", 500, [this](const rosgraph_msgs::LogConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (m->name == node_) log.push_back(*m);
+    }));
+    subs_.push_back(nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 50, [this](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& s : m->status)
+            if (s.name == node_.substr(1) + ": stereo slam") diagnostics = s;
+        }));
+  }
+
+  /// Whether a /rosout line of the node at level or above contains text.
+  bool logged(const std::string& text, std::uint8_t level = rosgraph_msgs::Log::WARN) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::any_of(log.begin(), log.end(), [&](const rosgraph_msgs::Log& l) {
+      return l.level >= level && l.msg.find(text) != std::string::npos;
+    });
+  }
+
+  /// A value of the node's latest diagnostic status, or "".
+  std::string diagnostic(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& kv : diagnostics.values)
+      if (kv.key == key) return kv.value;
+    return "";
+  }
+
+  std::string allLog() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string s;
+    for (const auto& l : log) s += l.msg + "\n";
+    return s;
+  }
+
+  std::mutex mutex_;
+  std::map<ros::Time, nav_msgs::Odometry> odometry;
+  nav_msgs::PathConstPtr path;
+  sensor_msgs::PointCloud2ConstPtr cloud;
+  geometry_msgs::PoseArrayConstPtr keyframes;
+  std::vector<rosgraph_msgs::Log> log;
+  diagnostic_msgs::DiagnosticStatus diagnostics;
+
+ private:
+  std::string node_;
+  std::vector<ros::Subscriber> subs_;
+};
+
+}  // namespace
+
+TEST(StereoSlamNode, TheBagReplayFollowsTheGroundTruth) {
+  const BagFrames& bag = bagFrames();
+  ASSERT_GE(bag.T_map_base.size(), 30u);
+  const ros::Time last = bag.left.rbegin()->first;
+  tf2_ros::Buffer buffer(ros::Duration(120));
+  tf2_ros::TransformListener listener(buffer);
+  NodeOutputs out("stereo_slam");
+  // Deterministic mode: every pair the node received is processed; wait for the last one.
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.odometry.count(last) > 0;
+      },
+      240))
+      << "no odometry at the last stamp of the bag " << last << "; got " << out.odometry.size() << " poses; log:\n"
+      << out.allLog();
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.path && !out.path->poses.empty() && out.path->poses.back().header.stamp == last && out.cloud &&
+               out.keyframes;
+      },
+      10));
+  std::lock_guard<std::mutex> lock(out.mutex_);
+  // rosbag play may lose the first pairs to subscription set-up; every later one is tracked.
+  EXPECT_GE(out.odometry.size(), bag.left.size() - 3);
+  EXPECT_EQ(out.path->header.frame_id, "map");
+  EXPECT_EQ(out.path->poses.size(), out.odometry.size());
+
+  // The map is the base's pose at the first pair tracked: the ground truth relative to it.
+  const ros::Time first = out.path->poses.front().header.stamp;
+  const pp::Pose T_path_first = pp::glue::toPose(out.path->poses.front().pose);
+  EXPECT_LT(pp::poseDistance(T_path_first, pp::Pose::Identity()).translation_m, 1e-3);
+  ASSERT_EQ(bag.T_map_base.count(first), 1u) << first;
+  const pp::Pose T_truth_first = bag.T_map_base.at(first);
+  double worst_m = 0, worst_rad = 0;
+  for (const auto& [stamp, odometry] : out.odometry) {
+    EXPECT_EQ(odometry.header.frame_id, "map");
+    EXPECT_EQ(odometry.child_frame_id, "base_link");
+    ASSERT_EQ(bag.T_map_base.count(stamp), 1u) << stamp;
+    const pp::Pose truth = T_truth_first.inverse() * bag.T_map_base.at(stamp);
+    const pp::PoseDistance d = pp::poseDistance(pp::glue::toPose(odometry.pose.pose), truth);
+    worst_m = std::max(worst_m, d.translation_m);
+    worst_rad = std::max(worst_rad, d.rotation_rad);
+    EXPECT_GT(odometry.pose.covariance[0], 0.0) << stamp;
+    EXPECT_GT(odometry.pose.covariance[35], 0.0) << stamp;
+  }
+  const pp::Pose T_final = pp::glue::toPose(out.odometry.at(last).pose.pose);
+  const pp::Pose truth_final = T_truth_first.inverse() * bag.T_map_base.at(last);
+  const pp::PoseDistance final_error = pp::poseDistance(T_final, truth_final);
+  std::printf("stereo_slam: %zu poses over %.2f m; final error %.1f mm, %.2f deg; worst %.1f mm, %.2f deg\n",
+              out.odometry.size(), truth_final.translation().norm(), 1e3 * final_error.translation_m,
+              final_error.rotation_rad / kDeg, 1e3 * worst_m, worst_rad / kDeg);
+  EXPECT_GT(truth_final.translation().norm(), 1.0) << "the clip is too short to test anything";
+  EXPECT_LT(final_error.translation_m, 0.05);
+  EXPECT_LT(final_error.rotation_rad, 2 * kDeg);
+  EXPECT_LT(worst_m, 0.05);
+  EXPECT_LT(worst_rad, 2 * kDeg);
+  // The path's last pose is the last odometry's (up to the bundle adjustment since).
+  EXPECT_LT(pp::poseDistance(pp::glue::toPose(out.path->poses.back().pose), T_final).translation_m, 0.01);
+
+  // tf map -> odom -> base_link gives the odometry's pose at its stamp.
+  auto T_tf = pp::glue::lookupTransform(buffer, "map", "base_link", last, ros::Duration(5));
+  ASSERT_TRUE(T_tf.ok()) << T_tf.error();
+  EXPECT_LT(pp::poseDistance(*T_tf, T_final).translation_m, 1e-4);
+  EXPECT_LT(pp::poseDistance(*T_tf, T_final).rotation_rad, 1e-4);
+  auto T_odom = pp::glue::lookupTransform(buffer, "odom", "base_link", last, ros::Duration(1));
+  EXPECT_TRUE(T_odom.ok()) << T_odom.error();
+
+  // The sparse map and the keyframes, in map.
+  EXPECT_EQ(out.cloud->header.frame_id, "map");
+  EXPECT_GT(out.cloud->width * out.cloud->height, 100u);
+  EXPECT_GE(out.keyframes->poses.size(), 2u);
+  EXPECT_EQ(out.keyframes->header.frame_id, "map");
+}
+
+TEST(StereoSlamNode, DiagnosticsCountEveryPairAndNoDrop) {
+  NodeOutputs out("stereo_slam");
+  ASSERT_TRUE(spinUntil([&] { return !out.diagnostic("pairs processed").empty(); }, 10));
+  EXPECT_EQ(out.diagnostic("dropped frames"), "0");
+  EXPECT_EQ(out.diagnostic("queue length"), "0");
+  EXPECT_EQ(out.diagnostic("tracking state"), ss::toString(ss::TrackingState::kTracking)) << out.diagnostics.message;
+  EXPECT_GE(std::stoi(out.diagnostic("pairs processed")), static_cast<int>(bagFrames().left.size()) - 3);
+  EXPECT_EQ(out.diagnostic("bad input"), "0");
+}
+
+namespace {
+
+/// Feeds the second node instance (frames direct_map, direct_odom, direct_base; camera
+/// direct_camera) with the bag's images under new stamps.
+class DirectFeed {
+ public:
+  DirectFeed() {
+    ros::NodeHandle nh;
+    for (const char* side : {"left", "right"}) {
+      images_.push_back(nh.advertise<sensor_msgs::Image>(std::string("direct_camera/") + side + "/image_rect", 5));
+      infos_.push_back(nh.advertise<sensor_msgs::CameraInfo>(std::string("direct_camera/") + side + "/camera_info", 5));
+    }
+    // The camera 1.5 m above the base, looking forward (optical z along the base's x).
+    Eigen::Matrix3d R;
+    R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    statics_.sendTransform(pp::glue::toTransformStamped(pp::makePose(R, Eigen::Vector3d(0, 0, 1.5)), "direct_base",
+                                                        "direct_camera", ros::Time(0)));
+    spinUntil([this] { return images_[1].getNumSubscribers() > 0 && infos_[1].getNumSubscribers() > 0; }, 30);
+  }
+
+  /// The bag's frame k at stamp; modify changes the messages first.
+  void publish(std::size_t k, const ros::Time& stamp,
+               const std::function<void(sensor_msgs::Image&, sensor_msgs::Image&, sensor_msgs::CameraInfo&,
+                                        sensor_msgs::CameraInfo&)>& modify = {},
+               double right_offset_s = 0) {
+    const BagFrames& bag = bagFrames();
+    auto at = [k](const auto& m) { return std::next(m.begin(), static_cast<long>(k))->second; };
+    sensor_msgs::Image l = at(bag.left), r = at(bag.right);
+    sensor_msgs::CameraInfo li = at(bag.info_left), ri = at(bag.info_right);
+    l.header.stamp = li.header.stamp = ri.header.stamp = stamp;
+    r.header.stamp = stamp + ros::Duration(right_offset_s);
+    l.header.frame_id = li.header.frame_id = "direct_camera";
+    r.header.frame_id = ri.header.frame_id = "direct_camera_right";
+    if (modify) modify(l, r, li, ri);
+    infos_[0].publish(li);
+    infos_[1].publish(ri);
+    images_[0].publish(l);
+    images_[1].publish(r);
+    ros::spinOnce();
+  }
+
+ private:
+  std::vector<ros::Publisher> images_, infos_;
+  tf2_ros::StaticTransformBroadcaster statics_;
+};
+
+/// Whether the node's path starts at the stamp, with the base at the map's origin.
+bool startsAtTheBase(NodeOutputs& out, const ros::Time& stamp) {
+  std::lock_guard<std::mutex> lock(out.mutex_);
+  return out.path && !out.path->poses.empty() && out.path->poses.front().header.stamp >= stamp &&
+         pp::poseDistance(pp::glue::toPose(out.path->poses.front().pose), pp::Pose::Identity()).translation_m < 1e-3;
+}
+
+ros::Time directStamp() {
+  static double t = 2000;
+  return ros::Time(t += 0.2);
+}
+
+}  // namespace
+
+TEST(StereoSlamNode, BadInputIsReportedAndTheNodeTracksWhenGoodInputReturns) {
+  NodeOutputs out("stereo_slam_direct");
+  DirectFeed feed;
+  const auto odometryAt = [&](const ros::Time& t, double timeout_s = 30) {
+    return spinUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(out.mutex_);
+          return out.odometry.count(t) > 0;
+        },
+        timeout_s);
+  };
+  // Good pairs: tracking.
+  std::size_t frame = 0;
+  ros::Time t;
+  for (; frame < 3; ++frame) feed.publish(frame, t = directStamp());
+  ASSERT_TRUE(odometryAt(t)) << out.allLog();
+  {
+    std::lock_guard<std::mutex> lock(out.mutex_);
+    EXPECT_EQ(out.odometry.at(t).header.frame_id, "direct_map");
+    EXPECT_EQ(out.odometry.at(t).child_frame_id, "direct_base");
+  }
+
+  // Stereo images of two sizes.
+  feed.publish(frame, directStamp(), [](sensor_msgs::Image&, sensor_msgs::Image& r, auto&, auto&) {
+    r.height /= 2;
+    r.data.resize(r.step * r.height);
+  });
+  EXPECT_TRUE(spinUntil([&] { return out.logged("the images of a stereo pair must have one size"); }, 10))
+      << out.allLog();
+  // An encoding the node does not take (mono16 of the same pixels).
+  feed.publish(frame, directStamp(), [](sensor_msgs::Image& l, sensor_msgs::Image&, auto&, auto&) {
+    const cv::Mat grey = *pp::glue::toCvImage(l, "mono8");
+    cv::Mat wide;
+    grey.convertTo(wide, CV_16U, 256);
+    l = pp::glue::toImageMsg(wide, "mono16", l.header);
+  });
+  EXPECT_TRUE(spinUntil([&] { return out.logged("encoding 'mono16' is not supported (mono8, bgr8"); }, 10))
+      << out.allLog();
+  // NaN camera_info.
+  feed.publish(frame, directStamp(), [](auto&, auto&, sensor_msgs::CameraInfo& li, auto&) {
+    li.K[0] = li.P[0] = std::numeric_limits<double>::quiet_NaN();
+  });
+  EXPECT_TRUE(spinUntil([&] { return out.logged("/direct_camera/left/camera_info: K must be finite"); }, 10))
+      << out.allLog();
+  EXPECT_TRUE(spinUntil([&] { return out.diagnostic("bad input") == "3"; }, 5)) << out.diagnostic("bad input");
+
+  // Unsynchronised stamps: never a pair; a warning after unsynced_warning_s (2 s here).
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(4);
+  while (ros::WallTime::now() < until) {
+    feed.publish(frame, directStamp(), {}, 0.05);
+    spinUntil([] { return false; }, 0.2);
+  }
+  EXPECT_TRUE(spinUntil([&] { return out.logged("without a synchronised pair"); }, 5)) << out.allLog();
+  EXPECT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.diagnostics.message.find("without a synchronised pair") != std::string::npos;
+      },
+      5))
+      << out.diagnostics.message;
+
+  // Good pairs again: tracking goes on from the same map.
+  std::size_t tracked_before;
+  {
+    std::lock_guard<std::mutex> lock(out.mutex_);
+    tracked_before = out.odometry.size();
+  }
+  for (int i = 0; i < 3; ++i, ++frame) feed.publish(frame, t = directStamp());
+  ASSERT_TRUE(odometryAt(t)) << out.allLog();
+  {
+    std::lock_guard<std::mutex> lock(out.mutex_);
+    EXPECT_EQ(out.odometry.size(), tracked_before + 3);
+  }
+  EXPECT_TRUE(
+      spinUntil([&] { return out.diagnostic("tracking state") == ss::toString(ss::TrackingState::kTracking); }, 5))
+      << out.diagnostics.message;
+
+  // Time going back (a bag loop): a warning and a new map, which starts at the base's pose.
+  for (std::size_t k = 0; k < 3; ++k) feed.publish(k, t = ros::Time(1000 + 0.2 * k));
+  ASSERT_TRUE(odometryAt(t)) << out.allLog();
+  EXPECT_TRUE(spinUntil([&] { return out.logged("time jumped back"); }, 5)) << out.allLog();
+  EXPECT_TRUE(spinUntil([&] { return startsAtTheBase(out, ros::Time(1000)); }, 5));
+}
+
+TEST(StereoSlamNode, SaveFailsSayingWhyAndResetStartsANewMap) {
+  NodeOutputs out("stereo_slam_direct");
+  DirectFeed feed;
+  ASSERT_TRUE(ros::service::waitForService("stereo_slam_direct/save", ros::Duration(10)));
+  // After the test above the node has a map (its time-jump pair started one).
+  planetary_perception::SaveMap save;
+  save.request.path = "/proc/pp_stereo_slam_map";
+  ASSERT_TRUE(ros::service::call("stereo_slam_direct/save", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find("/proc/pp_stereo_slam_map"), std::string::npos) << save.response.message;
+
+  // A writable folder: the library's files.
+  const fs::path folder = fs::temp_directory_path() / ("pp_stereo_slam_map_" + std::to_string(::getpid()));
+  ros::Time t;
+  for (std::size_t k = 1; k < 4; ++k) feed.publish(k, t = directStamp());
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.odometry.count(t) > 0;
+      },
+      30))
+      << out.allLog();
+  save.request.path = folder.string();
+  ASSERT_TRUE(ros::service::call("stereo_slam_direct/save", save));
+  EXPECT_TRUE(save.response.success) << save.response.message;
+  EXPECT_EQ(save.response.path, folder.string());
+  EXPECT_TRUE(fs::is_directory(folder));
+  EXPECT_FALSE(fs::is_empty(folder));
+  fs::remove_all(folder);
+
+  std_srvs::Trigger reset;
+  ASSERT_TRUE(ros::service::call("stereo_slam_direct/reset", reset));
+  EXPECT_TRUE(reset.response.success);
+  EXPECT_NE(reset.response.message.find("keyframes dropped"), std::string::npos) << reset.response.message;
+  save.request.path = folder.string();
+  ASSERT_TRUE(ros::service::call("stereo_slam_direct/save", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find("no map yet"), std::string::npos) << save.response.message;
+  // The next pairs start a new map at the base.
+  const ros::Time start = directStamp();
+  feed.publish(4, start);
+  for (std::size_t k = 5; k < 7; ++k) feed.publish(k, t = directStamp());
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.odometry.count(t) > 0;
+      },
+      30))
+      << out.allLog();
+  EXPECT_TRUE(spinUntil([&] { return startsAtTheBase(out, start); }, 5));
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_stereo_slam_node");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
