@@ -97,6 +97,34 @@ bench: build
 	    --queries $(WS)/bench/marsscapes_queries --mask model --model $(ROOT)/models/sky_terrain.onnx --snap-px 20 \
 	    --out $(WS)/bench/skyline_marsscapes; \
 	else echo "MarsScapes heading check skipped: no $(MARSSCAPES)"; fi
+	@$(MAKE) --no-print-directory bench-slam
+
+# Stereo SLAM: time per frame at three sizes, the real EuRoC clip, the world's whole loop traverse
+# (985 pairs rendered once into .ws/bench/slam_loop, about 2 minutes) with loop closure, and two replays of
+# its bag that must give identical trajectories.
+EUROC := $(SHARED_DATA)/euroc_v1_01_micro
+SLAM_EVAL := $(WS)/devel/lib/$(PKG)/stereo_slam_eval --config $(ROOT)/config/stereo_slam.yaml --quiet
+SLAM_LOOP := $(WS)/bench/slam_loop
+VOCABULARY = $(ROOT)/models/stereo_slam_vocabulary_$(1).yml.gz
+.PHONY: bench-slam
+bench-slam: build
+	$(WS)/devel/lib/$(PKG)/stereo_slam_bench $(if $(wildcard $(EUROC)/mav0),--euroc $(EUROC))
+	@if [ -d $(EUROC)/mav0 ]; then for f in akaze orb; do \
+	  echo "stereo SLAM on the real EuRoC V1_01 micro clip, $$f"; \
+	  $(SLAM_EVAL) --data $(EUROC) --features $$f --vocabulary $(call VOCABULARY,$$f) --out $(WS)/bench/slam_euroc_$$f; \
+	done; else echo "stereo SLAM on EuRoC skipped: no $(EUROC)"; fi
+	@[ -f $(SLAM_LOOP)/sequence.bag ] || $(WS)/devel/lib/$(PKG)/world_sequence --out $(SLAM_LOOP) \
+	  --bag $(SLAM_LOOP)/sequence.bag --quiet
+	@for f in akaze orb; do echo "stereo SLAM on the world's loop traverse, $$f, loop closure on"; \
+	  $(SLAM_EVAL) --data $(SLAM_LOOP) --features $$f --vocabulary $(call VOCABULARY,$$f) --out $(WS)/bench/slam_loop_$$f; \
+	done
+	@echo "stereo SLAM on the world's loop traverse, akaze, loop closure off"
+	$(SLAM_EVAL) --data $(SLAM_LOOP) --features akaze --out $(WS)/bench/slam_loop_open
+	@for run in 1 2; do $(SLAM_EVAL) --bag $(SLAM_LOOP)/sequence.bag --features orb --frames 300 \
+	  --vocabulary $(call VOCABULARY,orb) --out $(WS)/bench/slam_replay_$$run > /dev/null; done
+	@cmp -s $(WS)/bench/slam_replay_1/estimate_tum.txt $(WS)/bench/slam_replay_2/estimate_tum.txt \
+	  && echo "stereo SLAM: two replays of the loop bag (300 pairs) gave identical trajectories" \
+	  || { echo "stereo SLAM: two replays of the same bag DIFFER"; exit 1; }
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

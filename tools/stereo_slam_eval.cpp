@@ -360,6 +360,14 @@ int main(int argc, char** argv) {
     } else {
       row("ATE SE(3) RMSE", "n/a: " + ate.error());
     }
+    if (!pairs.estimate.empty()) {
+      // Drift as a rover sees it: the estimate anchored at the first pose (no fit), the last
+      // pose's position error against the distance travelled; after a loop closure, what is left.
+      const pp::Pose anchor = pairs.truth.front() * pairs.estimate.front().inverse();
+      const double end_m = (anchor * pairs.estimate.back().translation() - pairs.truth.back().translation()).norm();
+      row("final drift",
+          fmt("%.4f m", end_m) + (path_m > 0 ? fmt(" (%.3f %% of the path)", 100.0 * end_m / path_m) : ""));
+    }
     const auto sim3 = ss::absoluteTrajectoryError(pairs, true);
     row("ATE Sim(3) RMSE",
         sim3 ? fmt("%.4f m", sim3->rmse_m) + fmt(" (scale %.4f)", sim3->alignment.scale) : "n/a: " + sim3.error());
