@@ -137,6 +137,7 @@ add_library(${PROJECT_NAME}_stereo_slam
   src/stereo_slam/features.cpp
   src/stereo_slam/map.cpp
   src/stereo_slam/place_recognition.cpp
+  src/stereo_slam/rectification.cpp
   src/stereo_slam/pose_graph.cpp
   src/stereo_slam/slam.cpp
   src/stereo_slam/slam_options.cpp
@@ -327,6 +328,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/stereo_slam/test_features.cpp
     test/unit/stereo_slam/test_place_recognition.cpp
     test/unit/stereo_slam/test_pose_graph.cpp
+    test/unit/stereo_slam/test_rectification.cpp
     test/unit/stereo_slam/test_slam.cpp
     test/unit/stereo_slam/test_trajectory.cpp
   )

@@ -6,6 +6,7 @@ frames:
   odom: odom                      # odom -> base_link continuous, map -> odom the loop-closure correction (REP 105)
   base_link: base_link            # tf base_link -> camera is read at every pair's stamp (the mast may pan)
   camera: fetch_camera_left_optical_frame  # when a left image carries no frame_id
+input: rectified                  # rectified: <side>/image_rect | raw: <side>/image_raw, rectified here from camera_info (K, D, R, P)
 sync: exact                       # exact | approximate stamps of the pair and their camera_info
 queue_size: 10                    # synchroniser queue
 max_interval_s: 0.02              # approximate: the most the stamps of a pair may differ [s]

@@ -2,7 +2,8 @@
   <!-- Stereo SLAM on a rectified pair: ~odometry, ~path, ~map_points, ~keyframes, tf map -> odom ->
        base_link; services ~reset and ~save. -->
   <arg name="config" default="$(find planetary_perception)/config/stereo_slam.yaml"/>
-  <!-- The stereo camera: <camera>/{left,right}/image_rect and <camera>/{left,right}/camera_info. -->
+  <!-- The stereo camera: <camera>/{left,right}/image_rect (or image_raw with input: raw) and
+       <camera>/{left,right}/camera_info. -->
   <arg name="camera" default="fetch_camera"/>
   <!-- Features (akaze, the paper's; orb, the fast one) and the place-recognition vocabulary trained
        for them (models/README.md); vocabulary empty: the config's slam/loop/vocabulary. -->
@@ -19,6 +20,8 @@
     <param if="$(eval deterministic != '')" name="deterministic" value="$(arg deterministic)"/>
     <remap from="left/image_rect" to="$(arg camera)/left/image_rect"/>
     <remap from="right/image_rect" to="$(arg camera)/right/image_rect"/>
+    <remap from="left/image_raw" to="$(arg camera)/left/image_raw"/>
+    <remap from="right/image_raw" to="$(arg camera)/right/image_raw"/>
     <remap from="left/camera_info" to="$(arg camera)/left/camera_info"/>
     <remap from="right/camera_info" to="$(arg camera)/right/camera_info"/>
   </node>

@@ -46,6 +46,7 @@
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
 #include "planetary_perception/stereo_slam/place_recognition.h"
+#include "planetary_perception/stereo_slam/rectification.h"
 #include "planetary_perception/stereo_slam/slam.h"
 #include "planetary_perception/stereo_slam/stereo_slam_node_config.h"
 
@@ -103,6 +104,7 @@ struct Pair {
 struct Input {
   cv::Mat left, right;
   pp::StereoCamera camera;
+  Eigen::Matrix3d R_rect_raw = Eigen::Matrix3d::Identity();  ///< input raw: the left rectification (x_rect = R x_raw)
 };
 
 /// Per kind of problem, whether it may be logged again (wall time, so that a paused or not yet
@@ -179,8 +181,10 @@ class StereoSlamNode {
 
   void subscribe() {
     const int q = cfg_.queue_size;
-    left_.subscribe(it_, "left/image_rect", q);
-    right_.subscribe(it_, "right/image_rect", q);
+    // Raw images are rectified here from their camera_info (K, D, R, P), as image_proc would.
+    const std::string image = cfg_.input == "raw" ? "image_raw" : "image_rect";
+    left_.subscribe(it_, "left/" + image, q);
+    right_.subscribe(it_, "right/" + image, q);
     left_info_.subscribe(nh_, "left/camera_info", q);
     right_info_.subscribe(nh_, "right/camera_info", q);
     // Left images that never make a pair mean stamps that do not match: counted for the warning.
@@ -250,7 +254,16 @@ class StereoSlamNode {
       return R::failure("camera_info on " + left_info_.getTopic() + ": " + p);
     if (const std::string p = ri.problem(); !p.empty())
       return R::failure("camera_info on " + right_info_.getTopic() + ": " + p);
-    auto camera = pp::StereoCamera::fromCameraInfo(li, ri);
+    std::optional<ss::StereoRectifier> rectifier;
+    if (cfg_.input == "raw") {
+      auto created = rectifierFor(li, ri);
+      if (!created)
+        return R::failure("camera_info on " + left_info_.getTopic() + " and " + right_info_.getTopic() +
+                          " cannot rectify the raw pair: " + created.error());
+      rectifier = *created;
+    }
+    auto camera = rectifier ? pp::Result<pp::StereoCamera>::success(rectifier->camera())
+                            : pp::StereoCamera::fromCameraInfo(li, ri);
     if (!camera)
       return R::failure("camera_info on " + left_info_.getTopic() + " and " + right_info_.getTopic() +
                         " is not a rectified stereo pair: " + camera.error());
@@ -266,11 +279,33 @@ class StereoSlamNode {
       return R::failure("the images are " + size(left->cols, left->rows) + " but camera_info on " +
                         left_info_.getTopic() + " says " + size(li.width, li.height));
     Input in{*left, *right, *camera};
+    if (rectifier) {
+      auto rectified = rectifier->rectify(in.left, in.right);
+      if (!rectified) return R::failure(rectified.error());
+      in.left = rectified->first;
+      in.right = rectified->second;
+      in.R_rect_raw = rectifier->leftRectification();
+    }
     if (in.left.type() != in.right.type()) {  // one colour, one grey: both grey
       if (in.left.channels() == 3) cv::cvtColor(in.left, in.left, cv::COLOR_BGR2GRAY);
       if (in.right.channels() == 3) cv::cvtColor(in.right, in.right, cv::COLOR_BGR2GRAY);
     }
     return R::success(std::move(in));
+  }
+
+  /// The rectifier of a raw calibration, made again only when the calibration changes.
+  pp::Result<ss::StereoRectifier> rectifierFor(const pp::CameraInfo& li, const pp::CameraInfo& ri) const {
+    const auto same = [](const pp::CameraInfo& a, const pp::CameraInfo& b) {
+      return a.width == b.width && a.height == b.height && a.D == b.D && a.K == b.K && a.R == b.R && a.P == b.P;
+    };
+    if (!rectifier_ || !same(li, rectifier_info_[0]) || !same(ri, rectifier_info_[1])) {
+      auto created = ss::StereoRectifier::create(li, ri);
+      if (!created) return created;
+      rectifier_ = std::move(created.value());
+      rectifier_info_[0] = li;
+      rectifier_info_[1] = ri;
+    }
+    return pp::Result<ss::StereoRectifier>::success(*rectifier_);
   }
 
   /// Empty when the camera is the one the map was started with.
@@ -353,6 +388,9 @@ class StereoSlamNode {
       T_cam_base = pp::Result<pp::Pose>::success(*last_T_cam_base_);
     }
     last_T_cam_base_ = *T_cam_base;
+    // tf knows the raw camera; the SLAM's camera is the rectified one, turned by R.
+    if (cfg_.input == "raw")
+      T_cam_base = pp::Result<pp::Pose>::success(pp::makePose(in->R_rect_raw, Eigen::Vector3d::Zero()) * *T_cam_base);
 
     if (!slam_) {
       auto created = ss::StereoSlam::create(in->camera, cfg_.slam);
@@ -665,6 +703,8 @@ class StereoSlamNode {
   std::optional<pp::Pose> T_odom_base_, T_map_base_previous_, last_T_cam_base_;
   std::map<std::int64_t, pp::Pose> T_cam_base_at_;  ///< per tracked stamp, for ~path
   bool path_dirty_ = false, map_dirty_ = false;
+  mutable std::optional<ss::StereoRectifier> rectifier_;  // input raw: of the last calibration (worker thread)
+  mutable pp::CameraInfo rectifier_info_[2];
 
   // For diagnostics.
   std::mutex stats_mutex_;

@@ -4,7 +4,8 @@
 // ~keyframes arrive. A second node instance fed directly: bad input (stereo images of two sizes,
 // an unsupported encoding, NaN camera_info, unsynchronised stamps, time going back) is reported on
 // /rosout and in diagnostics, the node carries on and tracks when good pairs return; ~save to an
-// unwritable folder is a failed response saying why; ~reset starts a new map.
+// unwritable folder is a failed response saying why; ~reset starts a new map. A third instance
+// takes raw (distorted, unrectified) pairs with their calibration and tracks the true motion.
 #include <algorithm>
 #include <filesystem>
 #include <functional>
@@ -30,6 +31,9 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "planetary_perception/SaveMap.h"
 #include "planetary_perception/ros/conversions.h"
@@ -66,6 +70,7 @@ struct BagFrames {
   std::map<ros::Time, sensor_msgs::Image> left, right;
   std::map<ros::Time, sensor_msgs::CameraInfo> info_left, info_right;
   std::map<ros::Time, pp::Pose> T_map_base;  ///< /ground_truth/base_pose
+  std::map<ros::Time, pp::Pose> T_map_cam;   ///< /ground_truth/camera_pose
 };
 
 const BagFrames& bagFrames() {
@@ -89,6 +94,9 @@ const BagFrames& bagFrames() {
       } else if (topic == "/ground_truth/base_pose") {
         auto msg = m.instantiate<geometry_msgs::PoseStamped>();
         f.T_map_base[msg->header.stamp] = pp::glue::toPose(msg->pose);
+      } else if (topic == "/ground_truth/camera_pose") {
+        auto msg = m.instantiate<geometry_msgs::PoseStamped>();
+        f.T_map_cam[msg->header.stamp] = pp::glue::toPose(msg->pose);
       }
     }
     return f;
@@ -399,6 +407,99 @@ TEST(StereoSlamNode, BadInputIsReportedAndTheNodeTracksWhenGoodInputReturns) {
   ASSERT_TRUE(odometryAt(t)) << out.allLog();
   EXPECT_TRUE(spinUntil([&] { return out.logged("time jumped back"); }, 5)) << out.allLog();
   EXPECT_TRUE(spinUntil([&] { return startsAtTheBase(out, ros::Time(1000)); }, 5));
+}
+
+// The third instance (input: raw, camera raw_camera, frames raw_map / raw_odom / raw_base) gets
+// the bag's pairs as a distorted camera turned by R would have seen them, with that calibration
+// (K, D, R, P) in camera_info: it rectifies them and tracks the camera's true motion.
+TEST(StereoSlamNode, RawPairsAreRectifiedFromTheirCalibration) {
+  const BagFrames& bag = bagFrames();
+  NodeOutputs out("stereo_slam_raw");
+  ros::NodeHandle nh;
+  std::vector<ros::Publisher> images, infos;
+  for (const char* side : {"left", "right"}) {
+    images.push_back(nh.advertise<sensor_msgs::Image>(std::string("raw_camera/") + side + "/image_raw", 5));
+    infos.push_back(nh.advertise<sensor_msgs::CameraInfo>(std::string("raw_camera/") + side + "/camera_info", 5));
+  }
+  // The calibration: the bag's rectified P, raw K = P's 3x3, barrel distortion, small rotations.
+  const sensor_msgs::CameraInfo& rect_left = bag.info_left.begin()->second;
+  const sensor_msgs::CameraInfo& rect_right = bag.info_right.begin()->second;
+  const std::vector<double> D = {-0.2, 0.05, 0.0005, -0.0003, 0.0};
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1, 0.1).normalized();
+  const Eigen::Matrix3d R[2] = {Eigen::AngleAxisd(0.02, axis).toRotationMatrix(),
+                                Eigen::AngleAxisd(0.018, axis).toRotationMatrix()};
+  sensor_msgs::CameraInfo raw_info[2] = {rect_left, rect_right};
+  cv::Mat map_x[2], map_y[2];
+  for (int c = 0; c < 2; ++c) {
+    sensor_msgs::CameraInfo& info = raw_info[c];
+    info.distortion_model = "plumb_bob";
+    info.D = D;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        info.K[3 * i + j] = info.P[4 * i + j];
+        info.R[3 * i + j] = R[c](i, j);
+      }
+    // Raw pixel -> rectified pixel, to warp the rectified image into the raw one.
+    const cv::Matx33d K(info.K.data()), Rm(info.R.data());
+    const cv::Matx34d P(info.P.data());
+    std::vector<cv::Point2f> raw_px, rect_px;
+    for (int v = 0; v < static_cast<int>(info.height); ++v)
+      for (int u = 0; u < static_cast<int>(info.width); ++u) raw_px.emplace_back(u, v);
+    cv::undistortPoints(raw_px, rect_px, K, D, Rm, P);
+    map_x[c].create(info.height, info.width, CV_32F);
+    map_y[c].create(info.height, info.width, CV_32F);
+    for (std::size_t i = 0; i < rect_px.size(); ++i) {
+      map_x[c].at<float>(static_cast<int>(i / info.width), static_cast<int>(i % info.width)) = rect_px[i].x;
+      map_y[c].at<float>(static_cast<int>(i / info.width), static_cast<int>(i % info.width)) = rect_px[i].y;
+    }
+  }
+  // tf knows the raw camera: raw_base -> raw_camera = M * [R | 0], M the rectified camera's mounting.
+  Eigen::Matrix3d forward;
+  forward << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  const pp::Pose M = pp::makePose(forward, Eigen::Vector3d(0, 0, 1.5));
+  tf2_ros::StaticTransformBroadcaster statics;
+  statics.sendTransform(pp::glue::toTransformStamped(M * pp::makePose(R[0], Eigen::Vector3d::Zero()), "raw_base",
+                                                     "raw_camera", ros::Time(0)));
+  ASSERT_TRUE(spinUntil([&] { return images[1].getNumSubscribers() > 0 && infos[1].getNumSubscribers() > 0; }, 30));
+
+  constexpr std::size_t kFrames = 15;
+  std::vector<ros::Time> stamps;
+  for (std::size_t k = 0; k < kFrames; ++k) {
+    const ros::Time t(3000 + 0.2 * static_cast<double>(k));
+    stamps.push_back(t);
+    for (int c = 0; c < 2; ++c) {
+      const sensor_msgs::Image& rect = std::next((c ? bag.right : bag.left).begin(), static_cast<long>(k))->second;
+      cv::Mat raw;
+      cv::remap(*pp::glue::toCvImage(rect, "mono8"), raw, map_x[c], map_y[c], cv::INTER_LINEAR);
+      std_msgs::Header h;
+      h.stamp = t;
+      h.frame_id = c ? "raw_camera_right" : "raw_camera";
+      sensor_msgs::CameraInfo info = raw_info[c];
+      info.header = h;
+      infos[static_cast<std::size_t>(c)].publish(info);
+      images[static_cast<std::size_t>(c)].publish(pp::glue::toImageMsg(raw, "mono8", h));
+    }
+    spinUntil([] { return false; }, 0.05);
+  }
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(out.mutex_);
+        return out.odometry.count(stamps.back()) > 0;
+      },
+      60))
+      << out.allLog();
+  // The camera's motion from the first pair, estimated (T_cam0_camk = M^-1 T_map_base(k) M) and true.
+  const pp::Pose T_map_base = [&] {
+    std::lock_guard<std::mutex> lock(out.mutex_);
+    return pp::glue::toPose(out.odometry.at(stamps.back()).pose.pose);
+  }();
+  const pp::Pose estimated = M.inverse() * T_map_base * M;
+  const pp::Pose truth = bag.T_map_cam.begin()->second.inverse() *
+                         std::next(bag.T_map_cam.begin(), static_cast<long>(kFrames - 1))->second;
+  const pp::PoseDistance d = pp::poseDistance(estimated, truth);
+  EXPECT_GT(truth.translation().norm(), 0.5);
+  EXPECT_LT(d.translation_m, 0.03) << "over " << truth.translation().norm() << " m";
+  EXPECT_LT(d.rotation_rad, 1.0 * kDeg);
 }
 
 TEST(StereoSlamNode, SaveFailsSayingWhyAndResetStartsANewMap) {

@@ -239,6 +239,7 @@ TEST(ShippedConfigs, StereoSlamFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(odom_frame);
   PP_EXPECT_DEFAULT(base_frame);
   PP_EXPECT_DEFAULT(camera_frame);
+  PP_EXPECT_DEFAULT(input);
   PP_EXPECT_DEFAULT(sync);
   PP_EXPECT_DEFAULT(queue_size);
   PP_EXPECT_DEFAULT(max_interval_s);

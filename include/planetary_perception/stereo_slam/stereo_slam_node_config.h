@@ -16,8 +16,11 @@ struct StereoSlamNodeConfig {
   std::string odom_frame = frames::kOdom;      ///< REP 105: odom -> base_link continuous, map -> odom the correction
   std::string base_frame = frames::kBaseLink;  ///< the rover; tf base_link -> camera at each stamp (the mast may pan)
   std::string camera_frame = frames::kFetchCameraLeftOptical;  ///< when a left image carries no frame_id
-  std::string sync = "exact";                                  ///< exact or approximate stamps of the pair
-  int queue_size = 10;                                         ///< synchroniser queue
+  /// "rectified": <side>/image_rect with the rectified pair's camera_info; "raw": <side>/image_raw,
+  /// rectified here from camera_info's K, D, R and P (ROS calibration; tf names the raw left camera).
+  std::string input = "rectified";
+  std::string sync = "exact";    ///< exact or approximate stamps of the pair
+  int queue_size = 10;           ///< synchroniser queue
   double max_interval_s = 0.02;  ///< approximate sync: the most the stamps of a pair may differ
   /// true: every synchronised pair is queued and processed in order by the worker thread, none is
   /// dropped (a replay gives the same output every time); false: only the newest pending pair is
@@ -41,6 +44,7 @@ struct StereoSlamNodeConfig {
     f.read("camera", c.camera_frame, frameId());
     if (c.odom_frame == c.map_frame || c.odom_frame == c.base_frame || c.base_frame == c.map_frame)
       f.fail("odom", "map, odom and base_link must be three different frames");
+    r.read("input", c.input, oneOf({"rectified", "raw"}));
     r.read("sync", c.sync, oneOf({"exact", "approximate"}));
     r.read("queue_size", c.queue_size, inRange(1, 1000));
     r.read("max_interval_s", c.max_interval_s, nonNegative<double>());
