@@ -134,11 +134,12 @@ target_link_libraries(${PROJECT_NAME}_skyline_localization PUBLIC ${PROJECT_NAME
 add_library(${PROJECT_NAME}_stereo_slam
   src/stereo_slam/bundle_adjustment.cpp
   src/stereo_slam/datasets.cpp
+  src/stereo_slam/disparity.cpp
   src/stereo_slam/features.cpp
   src/stereo_slam/map.cpp
   src/stereo_slam/place_recognition.cpp
-  src/stereo_slam/rectification.cpp
   src/stereo_slam/pose_graph.cpp
+  src/stereo_slam/rectification.cpp
   src/stereo_slam/slam.cpp
   src/stereo_slam/slam_options.cpp
   src/stereo_slam/trajectory.cpp
@@ -249,6 +250,8 @@ add_executable(stereo_slam_bench bench/stereo_slam_bench.cpp)
 target_link_libraries(stereo_slam_bench ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_world)
 add_executable(stereo_slam_vocabulary tools/stereo_slam_vocabulary.cpp)
 target_link_libraries(stereo_slam_vocabulary ${PROJECT_NAME}_stereo_slam)
+add_executable(disparity_eval tools/disparity_eval.cpp)
+target_link_libraries(disparity_eval ${PROJECT_NAME}_stereo_slam)
 add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
 target_link_libraries(tube_localization_bench ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
 add_executable(world_bench bench/world_bench.cpp)
@@ -265,7 +268,7 @@ add_executable(stereo_slam_eval tools/stereo_slam_eval.cpp)
 target_link_libraries(stereo_slam_eval ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_ros)
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build segmentation_bench segmentation_eval skyline_database_build
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build disparity_eval segmentation_bench segmentation_eval skyline_database_build
   skyline_localization_bench skyline_localization_eval skyline_render_queries stereo_slam_bench stereo_slam_eval stereo_slam_vocabulary toolpoint_registration_bench toolpoint_registration_eval toolpoint_servo_trials tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
@@ -325,6 +328,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_stereo_slam
     test/unit/stereo_slam/test_bundle_adjustment.cpp
     test/unit/stereo_slam/test_datasets.cpp
+    test/unit/stereo_slam/test_disparity.cpp
     test/unit/stereo_slam/test_features.cpp
     test/unit/stereo_slam/test_place_recognition.cpp
     test/unit/stereo_slam/test_pose_graph.cpp
