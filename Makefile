@@ -120,6 +120,10 @@ bench-slam: build
 	done
 	@echo "stereo SLAM on the world's loop traverse, akaze, loop closure off"
 	$(SLAM_EVAL) --data $(SLAM_LOOP) --features akaze --out $(WS)/bench/slam_loop_open
+	@if [ -d $(SHARED_DATA)/middlebury2014_motorcycle_q ]; then \
+	  echo "dense disparity on the real Middlebury 2014 motorcycle (quarter resolution)"; \
+	  $(WS)/devel/lib/$(PKG)/disparity_eval --data $(SHARED_DATA)/middlebury2014_motorcycle_q; \
+	else echo "disparity evaluation skipped: no middlebury2014_motorcycle_q in $(SHARED_DATA)"; fi
 	@for run in 1 2; do $(SLAM_EVAL) --bag $(SLAM_LOOP)/sequence.bag --features orb --frames 300 \
 	  --vocabulary $(call VOCABULARY,orb) --out $(WS)/bench/slam_replay_$$run > /dev/null; done
 	@cmp -s $(WS)/bench/slam_replay_1/estimate_tum.txt $(WS)/bench/slam_replay_2/estimate_tum.txt \
