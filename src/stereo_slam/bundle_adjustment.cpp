@@ -11,6 +11,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "ceres_problem.h"
+
 namespace planetary_perception::stereo_slam {
 
 namespace {
@@ -67,22 +69,6 @@ struct MapReprojection {
 double sigmaOfOctave(int octave) {
   // ORB's pyramid scale factor; AKAZE's octaves are coarser, but the same mild weighting serves both.
   return std::pow(1.2, std::clamp(octave, 0, 8));
-}
-
-ceres::Solver::Options solverOptions(int max_iterations, ceres::LinearSolverType type) {
-  ceres::Solver::Options so;
-  so.linear_solver_type = type;
-  so.max_num_iterations = max_iterations;
-  so.num_threads = 1;  // deterministic
-  // Eigen rather than LAPACK / SuiteSparse: Debian's BLAS (ATLAS) gives last-bit differences between
-  // runs, and a replay must give identical poses.
-  so.dense_linear_algebra_library_type = ceres::EIGEN;
-  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-  so.minimizer_progress_to_stdout = false;
-  so.logging_type = ceres::SILENT;
-  std::string why;
-  if (!so.IsValid(&why)) so.linear_solver_type = ceres::DENSE_SCHUR;  // Ceres built without a sparse library
-  return so;
 }
 
 Pose composeCorrection(const Pose& guess, const double* delta) {
@@ -143,13 +129,7 @@ Result<BundleAdjustmentStats> localBundleAdjustment(SlamMap& map, int newest, co
   // With nothing fixed the gauge would float: hold the oldest keyframe of the window instead.
   if (fixed.empty()) fixed.insert(*window.begin());
 
-  // Parameter blocks: T_cam_map as (quaternion x y z w, translation) per keyframe, points in the map.
-  struct PoseBlock {
-    double q[4], t[3];
-  };
-  // The blocks live in vectors in id order: Ceres orders the blocks of an elimination group by
-  // address, so node-based maps would make the Schur elimination order (and the last bits of the
-  // result) depend on the heap, and two replays would differ.
+  // Parameter blocks: T_cam_map per keyframe, points in the map; in vectors in id order (ceres_problem.h).
   std::map<int, std::size_t> pose_index, point_index;
   for (const int id : window) pose_index.emplace(id, 0);
   for (const int id : fixed) pose_index.emplace(id, 0);
@@ -158,11 +138,7 @@ Result<BundleAdjustmentStats> localBundleAdjustment(SlamMap& map, int newest, co
     std::size_t i = 0;
     for (auto& [id, index] : pose_index) {
       index = i;
-      PoseBlock& block = pose_blocks[i++];
-      const Pose T_cam_map = map.keyframe(id).T_map_cam.inverse();
-      const Eigen::Quaterniond q(T_cam_map.linear());
-      Eigen::Map<Eigen::Vector4d>(block.q) = q.normalized().coeffs();
-      Eigen::Map<Eigen::Vector3d>(block.t) = T_cam_map.translation();
+      pose_blocks[i++] = PoseBlock::of(map.keyframe(id).T_map_cam.inverse());
     }
   }
   std::vector<Eigen::Vector3d> point_blocks;
@@ -243,7 +219,8 @@ Result<BundleAdjustmentStats> localBundleAdjustment(SlamMap& map, int newest, co
   stats.initial_rms_px = initial_n ? std::sqrt(initial_sq / initial_n) : 0.0;
 
   if (stats.observations > 0) {
-    ceres::Solver::Options so = solverOptions(options.max_iterations, ceres::SPARSE_SCHUR);
+    ceres::Solver::Options so =
+        deterministicSolverOptions(options.max_iterations, ceres::SPARSE_SCHUR, ceres::DENSE_SCHUR);
     so.linear_solver_ordering = ordering;  // points first: eliminated by the Schur complement
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -253,10 +230,7 @@ Result<BundleAdjustmentStats> localBundleAdjustment(SlamMap& map, int newest, co
   // Write back the optimised keyframes and points.
   for (const int id : window) {
     if (fixed.count(id) || !used_keyframes.count(id)) continue;
-    const PoseBlock& b = poseOf(id);
-    const Pose T_cam_map =
-        makePose(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]).normalized(), Eigen::Vector3d(b.t));
-    map.keyframe(id).T_map_cam = T_cam_map.inverse();
+    map.keyframe(id).T_map_cam = poseOf(id).pose().inverse();
   }
   for (const int pid : used_points) map.point(pid).position = positionOf(pid);
 

@@ -1,7 +1,6 @@
 #include "planetary_perception/stereo_slam/datasets.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,8 +10,11 @@
 
 #include <yaml-cpp/yaml.h>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "planetary_perception/stereo_slam/rectification.h"
 
 namespace planetary_perception::stereo_slam {
 
@@ -29,13 +31,13 @@ struct FramePaths {
 class FolderDataset : public StereoDataset {
  public:
   FolderDataset(std::string name, std::vector<FramePaths> frames, StereoCamera camera, cv::Size raw_size,
-                Trajectory truth, std::array<cv::Mat, 4> maps)
+                Trajectory truth, std::optional<StereoRectifier> rectifier = std::nullopt)
       : name_(std::move(name)),
         frames_(std::move(frames)),
         camera_(std::move(camera)),
         raw_size_(raw_size),
         truth_(std::move(truth)),
-        maps_(std::move(maps)) {}
+        rectifier_(std::move(rectifier)) {}
 
   std::string name() const override { return name_; }
   std::size_t size() const override { return frames_.size(); }
@@ -55,12 +57,13 @@ class FolderDataset : public StereoDataset {
         return R::failure(path + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                           " pixels, the calibration is for " + std::to_string(raw_size_.width) + "x" +
                           std::to_string(raw_size_.height));
-      if (!maps_[2 * side].empty()) {
-        cv::Mat rectified;
-        cv::remap(image, rectified, maps_[2 * side], maps_[2 * side + 1], cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-        image = rectified;
-      }
       (side == 0 ? out.left : out.right) = image;
+    }
+    if (rectifier_) {
+      auto rectified = rectifier_->rectify(out.left, out.right);
+      if (!rectified) return R::failure(frames_[i].left + ": " + rectified.error());
+      out.left = rectified->first;
+      out.right = rectified->second;
     }
     return R::success(std::move(out));
   }
@@ -71,7 +74,7 @@ class FolderDataset : public StereoDataset {
   StereoCamera camera_;
   cv::Size raw_size_;
   Trajectory truth_;
-  std::array<cv::Mat, 4> maps_;  // left x, left y, right x, right y; empty: already rectified
+  std::optional<StereoRectifier> rectifier_;  // empty: already rectified
 };
 
 std::string folderName(const std::string& folder) {
@@ -293,7 +296,7 @@ Result<std::unique_ptr<StereoDataset>> openEuroc(const std::string& folder) {
   const Eigen::Vector3d t01 = T_c1_c0.translation();
   const double b = t01.norm();
   Eigen::Matrix3d R_rect = Eigen::Matrix3d::Identity();  // unrectified cam0 -> rectified left
-  std::array<cv::Mat, 4> maps;
+  std::optional<StereoRectifier> rectifier;
   std::optional<StereoCamera> camera;
   const double f_tol = 1e-9 * std::max(c0.fu, 1.0);
   const bool already_rectified = allZero(c0.distortion) && allZero(c1.distortion) && rotationAngle(R01) < 1e-6 &&
@@ -308,19 +311,31 @@ Result<std::unique_ptr<StereoDataset>> openEuroc(const std::string& folder) {
     // alpha 0: only valid pixels in the rectified images; zero disparity: cx equal in both.
     cv::stereoRectify(cameraMatrix(c0), cv::Mat(c0.distortion, true), cameraMatrix(c1), cv::Mat(c1.distortion, true),
                       c0.size, cvMatrix(R01), cvMatrix(t01), R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0, c0.size);
-    const double fx = P2.at<double>(0, 0), tx = P2.at<double>(0, 3);
+    const double tx = P2.at<double>(0, 3);
     if (!(tx < 0) || std::abs(P2.at<double>(1, 3)) > 1e-6 * std::abs(tx))
       return R::failure(folder +
                         ": cam1 is not to the right of cam0 (T_BS), the pair cannot be rectified side by side");
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R_rect(r, c) = R1.at<double>(r, c);
-    camera.emplace(PinholeCamera(P1.at<double>(0, 0), P1.at<double>(1, 1), P1.at<double>(0, 2), P1.at<double>(1, 2),
-                                 c0.size.width, c0.size.height),
-                   -tx / fx, P2.at<double>(0, 2));
-    cv::initUndistortRectifyMap(cameraMatrix(c0), cv::Mat(c0.distortion, true), R1, P1, c0.size, CV_16SC2, maps[0],
-                                maps[1]);
-    cv::initUndistortRectifyMap(cameraMatrix(c1), cv::Mat(c1.distortion, true), R2, P2, c0.size, CV_16SC2, maps[2],
-                                maps[3]);
+    // The calibration as ROS would carry it (K, D of the raw camera, R, P of the rectified one), and
+    // the rectifier the node uses for raw pairs.
+    CameraInfo info[2];
+    const EurocCamera* cams[2] = {&c0, &c1};
+    const cv::Mat* Rs[2] = {&R1, &R2};
+    const cv::Mat* Ps[2] = {&P1, &P2};
+    for (int k = 0; k < 2; ++k) {
+      info[k].width = c0.size.width;
+      info[k].height = c0.size.height;
+      info[k].distortion_model = "plumb_bob";
+      info[k].D = cams[k]->distortion;
+      info[k].D.resize(5, 0.0);  // radial-tangential k1 k2 p1 p2 (+ k3)
+      info[k].K << cams[k]->fu, 0, cams[k]->cu, 0, cams[k]->fv, cams[k]->cv, 0, 0, 1;
+      cv::cv2eigen(*Rs[k], info[k].R);
+      cv::cv2eigen(*Ps[k], info[k].P);
+    }
+    auto created = StereoRectifier::create(info[0], info[1]);
+    if (!created) return R::failure(folder + ": " + created.error());
+    R_rect = info[0].R;
+    camera.emplace(created->camera());
+    rectifier.emplace(std::move(created.value()));
   }
 
   const fs::path truth_file = mav0 / "state_groundtruth_estimate0" / "data.csv";
@@ -333,7 +348,7 @@ Result<std::unique_ptr<StereoDataset>> openEuroc(const std::string& folder) {
     if (const auto T_W_B = bodyPoseAt(*body, f.stamp_ns)) truth.push_back({f.stamp_ns, *T_W_B * T_B_rect});
 
   return R::success(std::make_unique<FolderDataset>("EuRoC " + folderName(folder), std::move(frames), *camera, c0.size,
-                                                    std::move(truth), std::move(maps)));
+                                                    std::move(truth), std::move(rectifier)));
 }
 
 // ---- KITTI ------------------------------------------------------------------------------------
@@ -437,7 +452,7 @@ Result<std::unique_ptr<StereoDataset>> openKitti(const std::string& sequence_fol
     }
   }
   return R::success(std::make_unique<FolderDataset>("KITTI " + folderName(sequence_folder), std::move(frames), camera,
-                                                    first.size(), std::move(truth), std::array<cv::Mat, 4>{}));
+                                                    first.size(), std::move(truth)));
 }
 
 Result<std::unique_ptr<StereoDataset>> openDataset(const std::string& folder) {

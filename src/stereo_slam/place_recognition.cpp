@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/core/persistence.hpp>
 
 namespace planetary_perception::stereo_slam {
@@ -19,18 +20,7 @@ namespace {
 
 constexpr int kIterations = 10;  // k-majority rounds per node (it usually settles in fewer)
 
-int hamming(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
-  int d = 0;
-  int i = 0;
-  for (; i + 8 <= bytes; i += 8) {
-    std::uint64_t x, y;
-    std::memcpy(&x, a + i, 8);
-    std::memcpy(&y, b + i, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  for (; i < bytes; ++i) d += __builtin_popcount(static_cast<unsigned>(a[i] ^ b[i]));
-  return d;
-}
+int hamming(const std::uint8_t* a, const std::uint8_t* b, int bytes) { return cv::hal::normHamming(a, b, bytes); }
 
 // A uniform double in [0, 1) from the generator's bits (std distributions differ between
 // standard libraries; this keeps a seed's vocabulary the same everywhere).

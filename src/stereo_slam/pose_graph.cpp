@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+
+#include "ceres_problem.h"
 
 namespace planetary_perception::stereo_slam {
 
@@ -52,16 +55,16 @@ Result<PoseGraphStats> optimizePoseGraph(std::map<int, Pose>& poses, const std::
   if (options.max_iterations < 1) return R::failure("pose graph: max_iterations must be at least 1");
   if (!(options.huber >= 0)) return R::failure("pose graph: huber must be >= 0");
 
-  struct Block {
-    double q[4], t[3];
-  };
-  std::map<int, Block> blocks;
+  // Blocks in one vector in id order (ceres_problem.h: a map's nodes would order the solve by address).
+  std::vector<PoseBlock> block_storage;
+  std::map<int, std::size_t> index;
+  block_storage.reserve(poses.size());
   for (const auto& [id, T] : poses) {
     if (!isValidPose(T, 1e-4)) return R::failure("pose graph: pose " + std::to_string(id) + " is not a valid pose");
-    Block& b = blocks[id];
-    Eigen::Map<Eigen::Vector4d>(b.q) = Eigen::Quaterniond(T.linear()).normalized().coeffs();
-    Eigen::Map<Eigen::Vector3d>(b.t) = T.translation();
+    index.emplace(id, block_storage.size());
+    block_storage.push_back(PoseBlock::of(T));
   }
+  const auto blockOf = [&](int id) -> PoseBlock& { return block_storage[index.at(id)]; };
 
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -75,7 +78,7 @@ Result<PoseGraphStats> optimizePoseGraph(std::map<int, Pose>& poses, const std::
     const PoseGraphEdge& e = edges[i];
     const std::string name =
         "pose graph edge " + std::to_string(i) + " (" + std::to_string(e.from) + " -> " + std::to_string(e.to) + ")";
-    if (!blocks.count(e.from) || !blocks.count(e.to)) return R::failure(name + " refers to a missing pose");
+    if (!index.count(e.from) || !index.count(e.to)) return R::failure(name + " refers to a missing pose");
     if (e.from == e.to) return R::failure(name + " joins a pose to itself");
     if (!isValidPose(e.T_from_to, 1e-4)) return R::failure(name + ": the measurement is not a valid pose");
     const Eigen::LLT<Matrix6d> llt(0.5 * (e.information + e.information.transpose()));
@@ -83,11 +86,12 @@ Result<PoseGraphStats> optimizePoseGraph(std::map<int, Pose>& poses, const std::
       return R::failure(name + ": the information matrix is not positive definite");
     auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 6, 4, 3, 4, 3>(new EdgeResidual{
         Eigen::Quaterniond(e.T_from_to.linear()).normalized(), e.T_from_to.translation(), llt.matrixU()});
-    Block& from = blocks.at(e.from);
-    Block& to = blocks.at(e.to);
+    PoseBlock& from = blockOf(e.from);
+    PoseBlock& to = blockOf(e.to);
     problem.AddResidualBlock(cost, loss.get(), from.q, from.t, to.q, to.t);
   }
-  for (auto& [id, b] : blocks) {
+  for (const auto& [id, i] : index) {
+    PoseBlock& b = block_storage[i];
     if (!problem.HasParameterBlock(b.q)) continue;  // a pose without edges stays as it is
     problem.SetManifold(b.q, &quaternion_manifold);
     if (id == fixed) {
@@ -101,23 +105,16 @@ Result<PoseGraphStats> optimizePoseGraph(std::map<int, Pose>& poses, const std::
   stats.edges = static_cast<int>(edges.size());
   if (edges.empty()) return R::success(stats);
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = options.max_iterations;
-  so.num_threads = 1;                                   // deterministic
-  so.dense_linear_algebra_library_type = ceres::EIGEN;  // not Debian's BLAS: see bundle_adjustment.cpp
-  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-  so.logging_type = ceres::SILENT;
-  std::string why;
-  if (!so.IsValid(&why)) so.linear_solver_type = ceres::DENSE_QR;  // Ceres built without a sparse library
+  const ceres::Solver::Options so =
+      deterministicSolverOptions(options.max_iterations, ceres::SPARSE_NORMAL_CHOLESKY, ceres::DENSE_QR);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   if (!summary.IsSolutionUsable()) return R::failure("pose graph optimisation failed: " + summary.message);
 
   for (auto& [id, T] : poses) {
-    const Block& b = blocks.at(id);
+    const PoseBlock& b = blockOf(id);
     if (id == fixed || !problem.HasParameterBlock(b.q)) continue;
-    T = makePose(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]).normalized(), Eigen::Vector3d(b.t));
+    T = b.pose();
   }
   stats.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
   stats.initial_cost = summary.initial_cost;

@@ -25,7 +25,8 @@ Result<StereoRectifier> StereoRectifier::create(const CameraInfo& left, const Ca
     cv::eigen2cv(info->R, Rm);
     const Eigen::Matrix3d P3 = info->P.leftCols<3>();
     cv::eigen2cv(P3, P);
-    cv::initUndistortRectifyMap(K, D.reshape(1, 1), Rm, P, r.size_, CV_32FC1, r.map_x_[i], r.map_y_[i]);
+    // Fixed-point maps: remap is about twice as fast with them, and this runs on every pair.
+    cv::initUndistortRectifyMap(K, D.reshape(1, 1), Rm, P, r.size_, CV_16SC2, r.map_x_[i], r.map_y_[i]);
     ++i;
   }
   return R::success(std::move(r));

@@ -141,6 +141,7 @@ void StereoSlam::Impl::initialize(Frame& f, FrameResult& r) {
   r.T_map_cam = f.T_map_cam;
   r.tracked = created;
   r.covariance = Matrix6d::Identity() * 1e-9;
+  if (!map.keyframe(0).bow.empty()) database.add(0, map.keyframe(0).bow);  // later keyframes after their loop check
   r.message = "map started with " + std::to_string(created) + " points";
 }
 
@@ -547,8 +548,6 @@ Result<FrameResult> StereoSlam::Impl::process(std::int64_t stamp_ns, const cv::M
       r.T_map_cam = f.T_map_cam;
     }
   }
-  if (r.keyframe && state == TrackingState::kTracking && map.keyframeCount() == 1 && !map.keyframe(0).bow.empty())
-    database.add(0, map.keyframe(0).bow);
   if (state == TrackingState::kTracking) {
     const Keyframe& ref = map.keyframe(reference_keyframe);
     records.push_back({stamp_ns, reference_keyframe, ref.T_map_cam.inverse() * f.T_map_cam});
