@@ -270,6 +270,7 @@ class ToolpointServoNode {
       halt();
       finish(false, message);
     };
+    last_setpoint_.reset();
     try {
       auto run = prepare(*goal);
       if (!run) return finish(false, run.error());
@@ -396,10 +397,14 @@ class ToolpointServoNode {
     setpoint.pose = glue::toPoseMsg(*T_base_cam * delta * *T_cam_toolpoint);
     feedback.pose_command = setpoint;
     pose_pub_.publish(setpoint);
+    last_setpoint_ = setpoint;
     return R::success(setpoint.header.stamp + ros::Duration(cfg_.settle_s));
   }
 
-  /// Stops the arm: a zero twist, or the toolpoint's current pose as the setpoint.
+  /// Stops the arm: a zero twist; or, for pose setpoints, the goal's last setpoint again (the arm
+  /// finishes the step it was given, of at most the controller's largest move, and stays there:
+  /// the pose tf shows may predate that setpoint's arrival, and holding it would send the arm
+  /// back), else the toolpoint's current pose.
   void halt() {
     if (cfg_.command_type == "twist") {
       geometry_msgs::TwistStamped zero;
@@ -408,8 +413,12 @@ class ToolpointServoNode {
       twist_pub_.publish(zero);
       return;
     }
-    // Where the toolpoint is now (not the latest transform received, which may predate the move
-    // just sent: holding it would send the arm back).
+    if (last_setpoint_) {
+      last_setpoint_->header.stamp = ros::Time::now();
+      pose_pub_.publish(*last_setpoint_);
+      return;
+    }
+    // Where the toolpoint is now, not the latest transform received.
     auto T = glue::lookupTransform(tf_, cfg_.arm_base_frame, cfg_.toolpoint_frame, ros::Time::now(),
                                    ros::Duration(cfg_.tf_timeout_s));
     if (!T) {
@@ -475,6 +484,7 @@ class ToolpointServoNode {
   image_transport::Subscriber image_sub_;
   ros::Subscriber info_sub_;
   ros::Publisher pose_pub_, twist_pub_, registration_pub_, error_pub_;
+  std::optional<geometry_msgs::PoseStamped> last_setpoint_;  ///< the running goal's last pose setpoint
   image_transport::Publisher overlay_pub_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener listener_;

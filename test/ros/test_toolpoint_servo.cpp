@@ -383,6 +383,8 @@ TEST(ToolpointServoNode, ACancelledGoalIsPreemptedAndTheArmHolds) {
   EXPECT_EQ(rig.client.getState(), State::PREEMPTED);
   std::printf("preempted: %s\n", rig.client.getResult()->message.c_str());
   EXPECT_NE(rig.client.getResult()->message.find("preempted"), std::string::npos);
+  // The step sent before the cancel may still be on its way to the arm.
+  ros::WallDuration(0.5).sleep();
   const pp::Pose held = rig.truth();
   ros::WallDuration(2.0).sleep();
   EXPECT_LT((rig.truth().translation() - held.translation()).norm(), 1e-9) << "the arm moved after the cancel";
