@@ -35,7 +35,8 @@ find_package(catkin REQUIRED COMPONENTS
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS calib3d core dnn features2d imgcodecs imgproc)
-find_package(PCL REQUIRED COMPONENTS common io)
+find_package(PCL REQUIRED COMPONENTS common io kdtree registration search)
+find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(GDAL REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -65,8 +66,8 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
-    ${PROJECT_NAME}_stereo_slam
+  LIBRARIES ${PROJECT_NAME}_common ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation
+    ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_stereo_slam
     ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   CATKIN_DEPENDS
     actionlib
@@ -85,23 +86,24 @@ catkin_package(
     tf2
     tf2_msgs
     tf2_ros
-  DEPENDS EIGEN3 GDAL OpenCV PCL YAML_CPP
+  DEPENDS EIGEN3 GDAL OCTOMAP OpenCV PCL YAML_CPP
 )
 
 # All of Debian's ROS headers sit in /usr/include beside OpenCV's and Eigen's, so include paths
 # cannot keep ROS out of the modules: test_ros_free checks their includes and linked libraries.
 include_directories(include)
-include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 
 # ---- ROS-free module libraries: ${PROJECT_NAME}_<module> from src/<module>/ ----------------------
 # Each links only OpenCV, Eigen, Ceres, PCL, OctoMap, GDAL and yaml-cpp, never ${catkin_LIBRARIES}.
-set(PP_MODULES common segmentation skyline_localization stereo_slam toolpoint_servoing tube_localization world)
+set(PP_MODULES common dense_mapping segmentation skyline_localization stereo_slam toolpoint_servoing tube_localization world)
 
 add_library(${PROJECT_NAME}_common
   src/common/camera_info_io.cpp
   src/common/camera_model.cpp
   src/common/cli.cpp
   src/common/config.cpp
+  src/common/dem.cpp
   src/common/pose_yaml.cpp
   src/common/progress.cpp
   src/common/rotation_averaging.cpp
@@ -109,7 +111,19 @@ add_library(${PROJECT_NAME}_common
   src/common/static_frames.cpp
   src/common/tube_error.cpp
 )
-target_link_libraries(${PROJECT_NAME}_common PUBLIC yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_common PUBLIC ${OpenCV_LIBRARIES} GDAL::GDAL yaml-cpp)
+
+# Dense mapping: keyframe disparity fused into a voxel map and an OctoMap; DEM, hillshade, accuracy.
+add_library(${PROJECT_NAME}_dense_mapping
+  src/dense_mapping/cloud.cpp
+  src/dense_mapping/dem.cpp
+  src/dense_mapping/dense_map.cpp
+  src/dense_mapping/map_evaluation.cpp
+  src/dense_mapping/occupancy_map.cpp
+  src/dense_mapping/voxel_map.cpp
+)
+target_link_libraries(${PROJECT_NAME}_dense_mapping PUBLIC ${PROJECT_NAME}_common ${PROJECT_NAME}_stereo_slam
+  ${OpenCV_LIBRARIES} ${OCTOMAP_LIBRARIES} ${PCL_LIBRARIES} yaml-cpp)
 
 # Segmentation: trained networks (ONNX) run with OpenCV dnn.
 add_library(${PROJECT_NAME}_segmentation
@@ -211,7 +225,7 @@ target_link_libraries(segmentation ${PROJECT_NAME}_segmentation)
 target_link_libraries(simulated_arm ${PROJECT_NAME}_world)
 target_link_libraries(skyline_localization ${PROJECT_NAME}_skyline_localization)
 target_link_libraries(skyline_query_publisher ${PROJECT_NAME}_skyline_localization)
-target_link_libraries(stereo_slam ${PROJECT_NAME}_stereo_slam)
+target_link_libraries(stereo_slam ${PROJECT_NAME}_dense_mapping)
 target_link_libraries(toolpoint_servo ${PROJECT_NAME}_toolpoint_servoing)
 target_link_libraries(tube_localization ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_tube_localization)
 
@@ -250,6 +264,10 @@ add_executable(stereo_slam_bench bench/stereo_slam_bench.cpp)
 target_link_libraries(stereo_slam_bench ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_world)
 add_executable(stereo_slam_vocabulary tools/stereo_slam_vocabulary.cpp)
 target_link_libraries(stereo_slam_vocabulary ${PROJECT_NAME}_stereo_slam)
+add_executable(dense_mapping_bench bench/dense_mapping_bench.cpp)
+target_link_libraries(dense_mapping_bench ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_world)
+add_executable(dense_map_eval tools/dense_map_eval.cpp)
+target_link_libraries(dense_map_eval ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_world)
 add_executable(disparity_eval tools/disparity_eval.cpp)
 target_link_libraries(disparity_eval ${PROJECT_NAME}_stereo_slam)
 add_executable(tube_localization_bench bench/tube_localization_bench.cpp)
@@ -268,12 +286,12 @@ add_executable(stereo_slam_eval tools/stereo_slam_eval.cpp)
 target_link_libraries(stereo_slam_eval ${PROJECT_NAME}_stereo_slam ${PROJECT_NAME}_ros)
 
 # ---- install -----------------------------------------------------------------------------------
-set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} depot_map_build disparity_eval segmentation_bench segmentation_eval skyline_database_build
+set(PP_EXECUTABLES ${PP_NODES} ${PP_TOOLS} ${PP_ROS_TOOLS} dense_map_eval dense_mapping_bench depot_map_build disparity_eval segmentation_bench segmentation_eval skyline_database_build
   skyline_localization_bench skyline_localization_eval skyline_render_queries stereo_slam_bench stereo_slam_eval stereo_slam_vocabulary toolpoint_registration_bench toolpoint_registration_eval toolpoint_servo_trials tube_localization_bench tube_localization_eval world_bench)
 list(SORT PP_EXECUTABLES)
 install(TARGETS ${PP_EXECUTABLES}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
+install(TARGETS ${PROJECT_NAME}_common ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation ${PROJECT_NAME}_skyline_localization
   ${PROJECT_NAME}_stereo_slam
   ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -325,6 +343,18 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_servo_geometry test/unit/toolpoint_servoing/test_servo_geometry.cpp)
   target_link_libraries(test_servo_geometry ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
 
+  catkin_add_gtest(test_dense_mapping
+    test/unit/dense_mapping/test_cloud.cpp
+    test/unit/dense_mapping/test_dem.cpp
+    test/unit/dense_mapping/test_dense_map.cpp
+    test/unit/dense_mapping/test_map_evaluation.cpp
+    test/unit/dense_mapping/test_occupancy_map.cpp
+    test/unit/dense_mapping/test_voxel_map.cpp
+  )
+  target_link_libraries(test_dense_mapping ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_world gtest_main)
+  target_compile_definitions(test_dense_mapping PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}"
+    PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")
+
   catkin_add_gtest(test_stereo_slam
     test/unit/stereo_slam/test_bundle_adjustment.cpp
     test/unit/stereo_slam/test_datasets.cpp
@@ -351,7 +381,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every shipped config/*.yaml loads; every test/config/bad/*.yaml is rejected naming its key.
   catkin_add_gtest(test_configs test/unit/test_configs.cpp)
-  target_link_libraries(test_configs ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_stereo_slam
+  target_link_libraries(test_configs ${PROJECT_NAME}_dense_mapping ${PROJECT_NAME}_skyline_localization
     ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_configs PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
@@ -543,7 +573,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Rendering the stereo SLAM test sequence")
   add_custom_target(pp_test_slam_sequence DEPENDS ${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
   add_executable(test_stereo_slam_node EXCLUDE_FROM_ALL test/ros/test_stereo_slam_node.cpp)
-  target_link_libraries(test_stereo_slam_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_stereo_slam)
+  target_link_libraries(test_stereo_slam_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_dense_mapping)
   add_dependencies(test_stereo_slam_node stereo_slam pp_test_slam_sequence)
   add_dependencies(tests test_stereo_slam_node)
   add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node

@@ -98,6 +98,7 @@ bench: build
 	    --out $(WS)/bench/skyline_marsscapes; \
 	else echo "MarsScapes heading check skipped: no $(MARSSCAPES)"; fi
 	@$(MAKE) --no-print-directory bench-slam
+	@$(MAKE) --no-print-directory bench-dense
 
 # Stereo SLAM: time per frame at three sizes, the real EuRoC clip, the world's whole loop traverse
 # (985 pairs rendered once into .ws/bench/slam_loop, about 2 minutes) with loop closure, and two replays of
@@ -129,6 +130,21 @@ bench-slam: build
 	@cmp -s $(WS)/bench/slam_replay_1/estimate_tum.txt $(WS)/bench/slam_replay_2/estimate_tum.txt \
 	  && echo "stereo SLAM: two replays of the loop bag (300 pairs) gave identical trajectories" \
 	  || { echo "stereo SLAM: two replays of the same bag DIFFER"; exit 1; }
+
+# Dense mapping: disparity, cloud and insertion throughput and memory (one core), then the dense map
+# of the world's loop traverse (bench-slam's) with the SLAM's poses against its ground-truth terrain.
+DENSE_EVAL := $(WS)/devel/lib/$(PKG)/dense_map_eval --config $(ROOT)/config/stereo_slam.yaml --quiet
+.PHONY: bench-dense
+bench-dense: build
+	$(WS)/devel/lib/$(PKG)/dense_mapping_bench
+	@[ -f $(SLAM_LOOP)/sequence.bag ] || $(WS)/devel/lib/$(PKG)/world_sequence --out $(SLAM_LOOP) \
+	  --bag $(SLAM_LOOP)/sequence.bag --quiet
+	@[ -f $(SLAM_LOOP)_truth/terrain.pcd ] || $(WS)/devel/lib/$(PKG)/world_export --out $(SLAM_LOOP)_truth \
+	  --preset site --seed 1 --cell 0.02
+	@for f in orb akaze; do echo "dense map of the world's loop traverse, $$f, SLAM poses, against the terrain"; \
+	  $(DENSE_EVAL) --data $(SLAM_LOOP) --reference $(SLAM_LOOP)_truth/terrain.pcd --features $$f \
+	    --vocabulary $(call VOCABULARY,$$f) --out $(WS)/bench/dense_loop_$$f; \
+	done
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

@@ -36,6 +36,7 @@
 
   <depend>eigen</depend>
   <depend>gdal-dev</depend>
+  <depend>octomap</depend>
   <depend>libopencv-dev</depend>
   <depend>libpcl-all-dev</depend>
   <depend>yaml-cpp</depend>

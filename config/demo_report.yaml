@@ -48,8 +48,9 @@ servo_goals:
     target_px: [540.0, 400.0]
     timeout_s: 120.0
 # Stereo SLAM on data/demo_sequence (60 pairs, 12 s of the loop over the synthetic site, replayed
-# under /slam_demo): the base's odometry against the sequence's ground truth.
+# under /slam_demo): the base's odometry against the sequence's ground truth, and the dense map.
 slam_topics:
   - odometry: slam_demo/stereo_slam/odometry
     ground_truth: slam_demo/ground_truth/base_pose
+    dense_points: slam_demo/stereo_slam/dense_points
     timeout_s: 180.0

@@ -79,3 +79,37 @@ slam:
   pose_graph:
     max_iterations: 50
     huber: 0.0                    # robust loss on edge residuals (0: none)
+dense_map:                        # the dense map (dense_mapping/dense_map.h), fused at keyframes
+  enabled: true
+  publish_min_period_s: 2.0       # ~dense_points, ~octomap_*, ~dem, ~hillshade at keyframes, at most this often [s] (0: each)
+  markers: true                   # ~octomap_markers: a cube per occupied OctoMap leaf
+  confidence:                     # the keyframe's disparity (slam/disparity) filtered before it makes points
+    min_ssim: 0.4                 # the paper's L_SSIM threshold on the right image warped into the left (-1: off)
+    window: 7                     # SSIM window [px], odd
+    left_right_check: true        # the right view's disparity must agree
+    lr_max_diff_px: 1.0
+    lr_full_width: true           # the right view's disparity over its whole width (images padded by num_disparities)
+  cloud:
+    stride: 2                     # every stride-th pixel along rows and columns makes a point
+    min_depth_m: 0.3
+    max_depth_m: 12.0             # farther points are left out (depth error grows with the square of depth)
+  voxels:
+    resolution_m: 0.05
+    min_hits: 2                   # voxels seen by fewer keyframes are not in the map (the paper's filter)
+    centroid: true                # a voxel is its points' mean (false: its centre)
+  octomap: true                   # also an OctoMap (free space by ray casting)
+  occupancy:
+    resolution_m: 0.05
+    max_range_m: 12.0             # rays to farther points are not cast
+    discretised: true             # one ray per distinct end voxel (false: one per point, as octomap_server)
+    prob_hit: 0.7
+    prob_miss: 0.4
+    clamp_min: 0.12
+    clamp_max: 0.97
+  dem:
+    resolution_m: 0.3             # the paper's DEM cell [m]; ~export_dem may ask for another
+    fill_max_cells: 2             # a hole is filled from measured cells within this many cells (0: never)
+    sun_azimuth_deg: 315.0        # hillshade light, clockwise from north (+y)
+    sun_elevation_deg: 45.0
+  refuse_translation_m: 0.005     # a keyframe moved more than this (bundle adjustment, loop closure) is re-fused
+  refuse_rotation_deg: 0.1

@@ -1,6 +1,8 @@
 <launch>
   <!-- Stereo SLAM on a rectified pair: ~odometry, ~path, ~map_points, ~keyframes, tf map -> odom ->
-       base_link; services ~reset and ~save. -->
+       base_link; services ~reset and ~save. The dense map fused at keyframes: ~dense_points,
+       ~octomap_points, ~octomap_markers, ~dem, ~hillshade; services ~save_dense_map, ~export_dem,
+       ~clear_dense_map. -->
   <arg name="config" default="$(find planetary_perception)/config/stereo_slam.yaml"/>
   <!-- The stereo camera: <camera>/{left,right}/image_rect (or image_raw with input: raw) and
        <camera>/{left,right}/camera_info. -->
@@ -11,6 +13,8 @@
   <arg name="vocabulary" default="$(find planetary_perception)/models/stereo_slam_vocabulary_$(arg features).yml.gz"/>
   <!-- true: every pair processed in order (replays); false: the newest only (live cameras); empty: the config's. -->
   <arg name="deterministic" default=""/>
+  <!-- false: no dense map (SLAM only); empty: the config's dense_map/enabled. -->
+  <arg name="dense_map" default=""/>
   <arg name="name" default="stereo_slam"/>
   <arg name="rviz" default="false"/>
   <node pkg="planetary_perception" type="stereo_slam" name="$(arg name)" output="screen" required="true">
@@ -18,6 +22,7 @@
     <param name="slam/features/type" value="$(arg features)"/>
     <param if="$(eval vocabulary != '')" name="slam/loop/vocabulary" value="$(arg vocabulary)"/>
     <param if="$(eval deterministic != '')" name="deterministic" value="$(arg deterministic)"/>
+    <param if="$(eval dense_map != '')" name="dense_map/enabled" value="$(arg dense_map)"/>
     <remap from="left/image_rect" to="$(arg camera)/left/image_rect"/>
     <remap from="right/image_rect" to="$(arg camera)/right/image_rect"/>
     <remap from="left/image_raw" to="$(arg camera)/left/image_raw"/>

@@ -1,21 +1,25 @@
 // demo_report: waits for what the suite publishes and prints it for `make demo`, then exits.
 // Its last line is "demo: OK" when everything it was told to expect arrived, else "demo: FAILED".
 // Each node adds its results here.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <pcl_conversions/pcl_conversions.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <ros/topic.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "planetary_perception/ServoToTargetAction.h"
@@ -131,6 +135,12 @@ class SlamRecorder {
                                                              truth_[m->header.stamp] = pp::glue::toPose(m->pose);
                                                              last_truth_ = ros::WallTime::now();
                                                            });
+    if (!cfg.dense_points.empty())
+      dense_sub_ = own.subscribe<sensor_msgs::PointCloud2>(cfg.dense_points, 1,
+                                                           [this](const sensor_msgs::PointCloud2ConstPtr& m) {
+                                                             std::lock_guard<std::mutex> lock(mutex_);
+                                                             dense_ = m;
+                                                           });
     spinner_.start();
   }
 
@@ -144,6 +154,12 @@ class SlamRecorder {
              odometry_.count(truth_.rbegin()->first) > 0;
     };
     while (ros::ok() && !done() && ros::WallTime::now() < until) ros::WallDuration(0.1).sleep();
+    const auto dense = [this] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return cfg_.dense_points.empty() || (dense_ && dense_->width > 0);
+    };
+    const ros::WallTime dense_until = ros::WallTime::now() + ros::WallDuration(10);
+    while (ros::ok() && !dense() && ros::WallTime::now() < dense_until) ros::WallDuration(0.1).sleep();
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string name = nh.resolveName(cfg_.odometry);
     if (odometry_.empty()) {
@@ -178,6 +194,25 @@ class SlamRecorder {
         nh.resolveName(cfg_.ground_truth).c_str(), 1e3 * end.translation_m, end.rotation_rad * 180.0 / M_PI,
         path_m > 0 ? 100.0 * end.translation_m / path_m : 0.0,
         1e3 * std::sqrt(sum2 / static_cast<double>(odometry_.size())));
+    return cfg_.dense_points.empty() || reportDense(nh);
+  }
+
+  /// The dense map's latest cloud (the node publishes it at keyframes and when the input pauses):
+  /// its voxels and their heights in the map, the base's first pose. Under mutex_.
+  bool reportDense(ros::NodeHandle& nh) {
+    const std::string name = nh.resolveName(cfg_.dense_points);
+    if (!dense_ || dense_->width == 0) {
+      std::printf("%s: MISSING (no dense map points)\n", name.c_str());
+      return false;
+    }
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    pcl::fromROSMsg(*dense_, cloud);
+    std::vector<float> z;
+    for (const auto& p : cloud) z.push_back(p.z);
+    std::sort(z.begin(), z.end());
+    std::printf("%s: %zu fused voxels in %s, heights %.2f to %.2f m (median %.2f m) about the base's first pose\n",
+                name.c_str(), z.size(), dense_->header.frame_id.c_str(), z[z.size() / 20], z[19 * z.size() / 20],
+                z[z.size() / 2]);
     return true;
   }
 
@@ -185,7 +220,8 @@ class SlamRecorder {
   pp::DemoReportConfig::SlamTopic cfg_;
   ros::CallbackQueue queue_;
   ros::AsyncSpinner spinner_{1, &queue_};
-  ros::Subscriber odometry_sub_, truth_sub_;
+  ros::Subscriber odometry_sub_, truth_sub_, dense_sub_;
+  sensor_msgs::PointCloud2ConstPtr dense_;
   std::mutex mutex_;
   std::map<ros::Time, pp::Pose> odometry_, truth_;
   ros::WallTime last_truth_;

@@ -4,6 +4,12 @@
 // (the trajectory, corrected by loop closures), ~map_points (latched) and ~keyframes; tf map ->
 // odom -> base_link (REP 105); services ~reset and ~save; diagnostics.
 //
+// The dense map (library planetary_perception_dense_mapping): each keyframe's disparity is
+// filtered and fused into a voxel map and an OctoMap at the keyframe's pose, re-fused when loop
+// closure or bundle adjustment moves keyframes; published as ~dense_points, ~octomap_points,
+// ~octomap_markers, ~dem (OccupancyGrid) and ~hillshade; services ~save_dense_map, ~export_dem and
+// ~clear_dense_map.
+//
 // Threads: the synchroniser's callback only queues the pair (deterministic: every pair, in order;
 // else the newest one, the ones it replaces counted as dropped); one worker thread converts,
 // checks, runs StereoSlam::process and publishes. Bad input (sizes, encodings, camera_info) is
@@ -14,6 +20,7 @@
 // at the pair's stamp (the mast may pan). odom -> base_link composes the frame-to-frame motion of
 // the base, without the jumps of loop closures and relocalizations, which go to map -> odom.
 #include <algorithm>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -32,6 +39,7 @@
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/sync_policies/exact_time.h>
 #include <message_filters/synchronizer.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
@@ -39,8 +47,10 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <opencv2/imgproc.hpp>
 
+#include "planetary_perception/ExportDem.h"
 #include "planetary_perception/SaveMap.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
@@ -52,6 +62,7 @@
 
 namespace pp = planetary_perception;
 namespace ss = planetary_perception::stereo_slam;
+namespace dm = planetary_perception::dense_mapping;
 namespace glue = planetary_perception::glue;
 namespace fs = std::filesystem;
 using diagnostic_msgs::DiagnosticStatus;
@@ -127,7 +138,8 @@ class Throttle {
 
 class StereoSlamNode {
  public:
-  StereoSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh), tf_(ros::Duration(30)), listener_(tf_) {
+  StereoSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh)
+      : nh_(nh), it_(nh), private_it_(pnh), tf_(ros::Duration(30)), listener_(tf_) {
     cfg_ = glue::loadConfig<ss::StereoSlamNodeConfig>(pnh);
     // The vocabulary is read when the map starts (at the first pair): a bad file must stop the
     // node now, naming the parameter.
@@ -142,6 +154,14 @@ class StereoSlamNode {
     keyframes_pub_ = pnh.advertise<geometry_msgs::PoseArray>("keyframes", 1, true);
     reset_service_ = pnh.advertiseService("reset", &StereoSlamNode::onReset, this);
     save_service_ = pnh.advertiseService("save", &StereoSlamNode::onSave, this);
+    dense_points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("dense_points", 1, true);
+    octomap_points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("octomap_points", 1, true);
+    octomap_markers_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("octomap_markers", 1, true);
+    dem_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("dem", 1, true);
+    hillshade_pub_ = private_it_.advertise("hillshade", 1, true);
+    save_dense_service_ = pnh.advertiseService("save_dense_map", &StereoSlamNode::onSaveDense, this);
+    export_dem_service_ = pnh.advertiseService("export_dem", &StereoSlamNode::onExportDem, this);
+    clear_dense_service_ = pnh.advertiseService("clear_dense_map", &StereoSlamNode::onClearDense, this);
     subscribe();
     diagnostics_.setHardwareID("stereo camera " + left_.getTopic());
     diagnostics_.add("stereo slam", this, &StereoSlamNode::diagnose);
@@ -164,6 +184,12 @@ class StereoSlamNode {
              cfg_.deterministic ? "deterministic (every pair processed in order)"
                                 : "real time (the newest pair processed, the others dropped)",
              cfg_.map_frame.c_str(), cfg_.odom_frame.c_str(), cfg_.base_frame.c_str(), loops.c_str());
+    if (cfg_.dense_map)
+      ROS_INFO("stereo_slam: dense map of %.3f m voxels (seen %d times)%s, DEM cells of %.2f m",
+               cfg_.dense.voxels.resolution_m, cfg_.dense.voxels.min_hits,
+               cfg_.dense.octomap ? (", OctoMap of " + std::to_string(cfg_.dense.occupancy.resolution_m) + " m").c_str()
+                                  : "",
+               cfg_.dense.dem.resolution_m);
   }
 
   ~StereoSlamNode() {
@@ -396,6 +422,14 @@ class StereoSlamNode {
       auto created = ss::StereoSlam::create(in->camera, cfg_.slam);
       if (!created) return badInput("cannot start the SLAM: " + created.error(), stamp);
       slam_ = std::move(created.value());
+      if (cfg_.dense_map) {
+        auto dense = dm::DenseMap::create(in->camera, cfg_.dense);
+        if (!dense) {
+          slam_.reset();
+          return badInput("cannot start the dense map: " + dense.error(), stamp);
+        }
+        dense_ = std::move(dense.value());
+      }
       const Eigen::Vector3d t = T_cam_base->inverse().translation();
       ROS_INFO("stereo_slam: starting a map at %.3f: %s, camera frame %s at (%.3f, %.3f, %.3f) m in %s", stamp.toSec(),
                size(in->camera.left().width(), in->camera.left().height()).c_str(), camera_frame.c_str(), t.x(), t.y(),
@@ -422,6 +456,7 @@ class StereoSlamNode {
     }
     if (r.loop_closed) ROS_INFO("stereo_slam: loop closed at %.3f: %s", stamp.toSec(), r.message.c_str());
     previous_state_ = r.state;
+    if (dense_ && r.keyframe) fuseKeyframe(r, *in, stamp);
 
     // The path (every pair, rate-limited; at once after a loop closure), map points and keyframes
     // (at keyframes, rate-limited; at once after a loop closure).
@@ -433,6 +468,9 @@ class StereoSlamNode {
     if (map_dirty_ &&
         (r.loop_closed || 1e-9 * static_cast<double>(stamp_ns - last_map_ns_) >= cfg_.map_points_min_period_s))
       publishMap(stamp);
+    if (dense_dirty_ &&
+        (r.loop_closed || 1e-9 * static_cast<double>(stamp_ns - last_dense_ns_) >= cfg_.dense_map_min_period_s))
+      publishDense(stamp);
 
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++processed_;
@@ -551,22 +589,143 @@ class StereoSlamNode {
     if (!slam_ || last_stamp_ns_ == 0) return;
     if (path_dirty_) publishPath(toRos(last_stamp_ns_));
     if (map_dirty_) publishMap(toRos(last_stamp_ns_));
+    if (dense_dirty_) publishDense(toRos(last_stamp_ns_));
+  }
+
+  /// Fuses a new keyframe into the dense map, and moves the keyframes the SLAM moved.
+  void fuseKeyframe(const ss::FrameResult& r, const Input& in, const ros::Time& stamp) {
+    const ros::WallTime start = ros::WallTime::now();
+    cv::Mat disparity = r.disparity;
+    if (disparity.empty()) {  // slam/keyframe_disparity off: the dense map makes its own
+      cv::Mat left = in.left, right = in.right;
+      if (left.channels() == 3) cv::cvtColor(left, left, cv::COLOR_BGR2GRAY);
+      if (right.channels() == 3) cv::cvtColor(right, right, cv::COLOR_BGR2GRAY);
+      disparity = ss::computeDisparity(left, right, cfg_.slam.disparity);
+    }
+    const ss::SlamMap& map = slam_->map();
+    const auto added = dense_->addKeyframe(r.keyframe_id, map.keyframe(r.keyframe_id).T_map_cam, in.left, in.right,
+                                           disparity, cfg_.slam.disparity);
+    if (!added && throttle_.ready("dense"))
+      ROS_ERROR("stereo_slam: keyframe %d at %.3f not in the dense map: %s", r.keyframe_id, stamp.toSec(),
+                added.error().c_str());
+    // Bundle adjustment moves recent keyframes by millimetres, a loop closure all of them: the
+    // OctoMap is rebuilt only then.
+    std::map<int, pp::Pose> poses;
+    for (const ss::Keyframe& k : map.keyframes()) poses.emplace(k.id, k.T_map_cam);
+    const int refused = dense_->updatePoses(poses, r.loop_closed);
+    if (r.loop_closed)
+      ROS_INFO("stereo_slam: %d keyframes re-fused into the dense map after the loop closure", refused);
+    dense_dirty_ = true;
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    if (!added) ++dense_failures_;
+    last_fuse_s_ = (ros::WallTime::now() - start).toSec();
+    dense_keyframes_ = dense_->keyframeCount();
+    dense_voxels_ = dense_->voxels().occupiedCount();
+    octomap_leaves_ = dense_->octomap() ? dense_->octomap()->occupiedCount() : 0;
+    dense_bytes_ = dense_->memoryBytes();
+  }
+
+  /// The fused voxels, the OctoMap's occupied leaves (points and cubes), the DEM and its hillshade;
+  /// all empty without a dense map.
+  void publishDense(const ros::Time& stamp) {
+    std_msgs::Header header;
+    header.stamp = stamp;
+    header.frame_id = cfg_.map_frame;
+    dm::Cloud fused, leaves;
+    if (dense_) {
+      fused = dense_->occupied();
+      if (dense_->octomap()) leaves = dense_->octomap()->occupiedCentres();
+    }
+    dense_points_pub_.publish(glue::toPointCloud2(fused, header));
+    octomap_points_pub_.publish(glue::toPointCloud2(leaves, header));
+    if (cfg_.dense_map_markers) {
+      visualization_msgs::MarkerArray markers;
+      visualization_msgs::Marker clear;
+      clear.action = visualization_msgs::Marker::DELETEALL;
+      markers.markers.push_back(clear);
+      if (!leaves.empty()) {
+        visualization_msgs::Marker cubes;
+        cubes.header = header;
+        cubes.ns = "octomap";
+        cubes.type = visualization_msgs::Marker::CUBE_LIST;
+        cubes.action = visualization_msgs::Marker::ADD;
+        cubes.pose.orientation.w = 1;
+        cubes.scale.x = cubes.scale.y = cubes.scale.z = dense_->octomap()->options().resolution_m;
+        cubes.points.reserve(leaves.size());
+        cubes.colors.reserve(leaves.size());
+        for (const dm::Point& p : leaves) {
+          geometry_msgs::Point q;
+          q.x = p.x, q.y = p.y, q.z = p.z;
+          std_msgs::ColorRGBA c;
+          c.r = p.r / 255.0f, c.g = p.g / 255.0f, c.b = p.b / 255.0f, c.a = 1;
+          cubes.points.push_back(q);
+          cubes.colors.push_back(c);
+        }
+        markers.markers.push_back(cubes);
+      }
+      octomap_markers_pub_.publish(markers);
+    }
+    nav_msgs::OccupancyGrid grid;
+    grid.header = header;
+    Image shade;
+    shade.header = header;
+    if (dense_ && !dense_->empty()) {
+      if (const auto dem = dense_->dem()) {
+        grid = demGrid(dem->max, header);
+        shade = glue::toImageMsg(
+            dm::hillshade(dem->max, cfg_.dense.dem.sun_azimuth_deg, cfg_.dense.dem.sun_elevation_deg), "mono8", header);
+      }
+    }
+    dem_pub_.publish(grid);
+    hillshade_pub_.publish(shade);
+    last_dense_ns_ = static_cast<std::int64_t>(stamp.toNSec());
+    dense_dirty_ = false;
+  }
+
+  /// The DEM as an OccupancyGrid for rviz: heights scaled to 0..100 between the lowest and the
+  /// highest cell, -1 where unknown (rows flipped: the grid's row 0 is at its origin, the south).
+  static nav_msgs::OccupancyGrid demGrid(const pp::Dem& dem, const std_msgs::Header& header) {
+    nav_msgs::OccupancyGrid grid;
+    grid.header = header;
+    grid.info.map_load_time = header.stamp;
+    grid.info.resolution = static_cast<float>(dem.cell_m);
+    grid.info.width = static_cast<std::uint32_t>(dem.height.cols);
+    grid.info.height = static_cast<std::uint32_t>(dem.height.rows);
+    grid.info.origin.position.x = dem.x0_m - dem.cell_m / 2;
+    grid.info.origin.position.y = dem.y_max_m - (dem.height.rows - 0.5) * dem.cell_m;
+    grid.info.origin.orientation.w = 1;
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(dem.height, &lo, &hi, nullptr, nullptr, dem.height == dem.height);
+    const double span = hi > lo ? hi - lo : 1.0;
+    grid.data.resize(static_cast<std::size_t>(dem.height.rows) * static_cast<std::size_t>(dem.height.cols), -1);
+    for (int r = 0; r < dem.height.rows; ++r)
+      for (int c = 0; c < dem.height.cols; ++c) {
+        const float z = dem.height.at<float>(r, c);
+        if (std::isfinite(z))
+          grid.data[static_cast<std::size_t>(dem.height.rows - 1 - r) * grid.info.width + static_cast<std::size_t>(c)] =
+              static_cast<std::int8_t>(std::lround(100.0 * (z - lo) / span));
+      }
+    return grid;
   }
 
   /// Forgets the map; the next pair starts a new one (with its camera_info and tf). Under slam_mutex_.
   void resetMap() {
     slam_.reset();
+    dense_.reset();
     T_odom_base_.reset();
     T_map_base_previous_.reset();
     last_T_cam_base_.reset();
     T_cam_base_at_.clear();
     previous_state_ = ss::TrackingState::kNotInitialized;
     const ros::Time stamp = toRos(last_stamp_ns_);
-    last_stamp_ns_ = previous_stamp_ns_ = last_path_ns_ = last_map_ns_ = 0;
+    last_stamp_ns_ = previous_stamp_ns_ = last_path_ns_ = last_map_ns_ = last_dense_ns_ = 0;
     publishPath(stamp);  // empty: displays clear
     publishMap(stamp);
+    publishDense(stamp);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++resets_;
+    dense_keyframes_ = 0;
+    dense_voxels_ = octomap_leaves_ = dense_bytes_ = 0;
     last_state_ = ss::TrackingState::kNotInitialized;
     keyframes_ = map_points_ = loops_ = 0;
   }
@@ -611,6 +770,104 @@ class StereoSlamNode {
       ROS_INFO("stereo_slam: ~save: %s", res.message.c_str());
     else
       ROS_WARN("stereo_slam: ~save: %s", res.message.c_str());
+    return true;
+  }
+
+  /// Why the dense map cannot answer a service now, or empty. Under slam_mutex_.
+  std::string noDenseMap() const {
+    if (!cfg_.dense_map) return "the dense map is disabled (dense_map/enabled: false)";
+    if (!dense_ || dense_->empty()) return "nothing mapped yet: no keyframe fused since the start, a reset or a clear";
+    return "";
+  }
+
+  /// An absolute path, with its parent folders made; empty and `why` set when that fails.
+  static std::string prepare(const std::string& path, bool is_folder, std::string& why) {
+    std::error_code ec;
+    const fs::path p = fs::absolute(path, ec);
+    if (ec) return why = path + ": " + ec.message(), "";
+    const fs::path folder = is_folder ? p : p.parent_path();
+    fs::create_directories(folder, ec);
+    if (ec) return why = "cannot create the folder " + folder.string() + ": " + ec.message(), "";
+    return p.string();
+  }
+
+  bool onSaveDense(planetary_perception::SaveMap::Request& req, planetary_perception::SaveMap::Response& res) {
+    res.success = false;
+    res.path = req.path;
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    if (req.path.empty())
+      res.message = "no path given (.bt or .ot for the OctoMap, .pcd or .ply for the fused voxels)";
+    else if (const std::string why = noDenseMap(); !why.empty())
+      res.message = why;
+    else if (const std::string path = prepare(req.path, false, res.message); !path.empty()) {
+      res.path = path;
+      const pp::Status saved = dense_->save(path);
+      res.success = saved.ok();
+      res.message = saved
+                        ? "saved the dense map of " + std::to_string(dense_->keyframeCount()) + " keyframes to " + path
+                        : saved.error();
+    }
+    if (res.success)
+      ROS_INFO("stereo_slam: ~save_dense_map: %s", res.message.c_str());
+    else
+      ROS_WARN("stereo_slam: ~save_dense_map: %s", res.message.c_str());
+    return true;
+  }
+
+  bool onExportDem(planetary_perception::ExportDem::Request& req, planetary_perception::ExportDem::Response& res) {
+    res.success = false;
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    const double azimuth = req.sun_elevation_deg == 0 ? cfg_.dense.dem.sun_azimuth_deg : req.sun_azimuth_deg;
+    const double elevation = req.sun_elevation_deg == 0 ? cfg_.dense.dem.sun_elevation_deg : req.sun_elevation_deg;
+    if (req.directory.empty())
+      res.message = "no directory given";
+    else if (!(req.resolution_m >= 0) || !std::isfinite(req.resolution_m))
+      res.message =
+          "resolution_m must be 0 (the configured " + std::to_string(cfg_.dense.dem.resolution_m) + " m) or positive";
+    else if (!(elevation > 0 && elevation <= 90) || !std::isfinite(azimuth))
+      res.message = "sun_elevation_deg must be in (0, 90] (0: the configured one) and sun_azimuth_deg finite";
+    else if (const std::string why = noDenseMap(); !why.empty())
+      res.message = why;
+    else if (const std::string folder = prepare(req.directory, true, res.message); !folder.empty()) {
+      const auto dem = dense_->dem(req.resolution_m);
+      const auto files =
+          dem ? dm::writeDem(*dem, folder, azimuth, elevation) : pp::Result<dm::DemFiles>::failure(dem.error());
+      res.success = files.ok();
+      if (files) {
+        res.dem_path = files->dem_path;
+        res.hillshade_path = files->hillshade_path;
+        res.cells_with_data = static_cast<std::uint32_t>(dem->cellsWithData());
+        res.message = "DEM of " + std::to_string(dem->max.height.cols) + "x" + std::to_string(dem->max.height.rows) +
+                      " cells of " + std::to_string(dem->max.cell_m) + " m (" + std::to_string(res.cells_with_data) +
+                      " with data) in " + folder;
+      } else {
+        res.message = files.error();
+      }
+    }
+    if (res.success)
+      ROS_INFO("stereo_slam: ~export_dem: %s", res.message.c_str());
+    else
+      ROS_WARN("stereo_slam: ~export_dem: %s", res.message.c_str());
+    return true;
+  }
+
+  bool onClearDense(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    if (!cfg_.dense_map) {
+      res.success = false;
+      res.message = noDenseMap();
+      return true;
+    }
+    const int keyframes = dense_ ? dense_->keyframeCount() : 0;
+    if (dense_) dense_->clear();
+    publishDense(toRos(last_stamp_ns_));
+    res.success = true;
+    res.message = "dense map of " + std::to_string(keyframes) +
+                  " keyframes cleared; the SLAM map is kept and the next keyframes fill it again";
+    ROS_INFO("stereo_slam: ~clear_dense_map: %s", res.message.c_str());
+    std::lock_guard<std::mutex> stats(stats_mutex_);
+    dense_keyframes_ = 0;
+    dense_voxels_ = octomap_leaves_ = dense_bytes_ = 0;
     return true;
   }
 
@@ -669,6 +926,14 @@ class StereoSlamNode {
     stat.add("resets", resets_);
     stat.add("last problem", last_problem_);
     stat.add("deterministic", cfg_.deterministic);
+    if (cfg_.dense_map) {
+      stat.add("dense map keyframes", dense_keyframes_);
+      stat.add("dense map voxels", dense_voxels_);
+      stat.add("octomap occupied leaves", octomap_leaves_);
+      stat.add("dense map memory [MB]", 1e-6 * static_cast<double>(dense_bytes_));
+      stat.add("dense fusion time, last keyframe [s]", last_fuse_s_);
+      stat.add("keyframes not fused", dense_failures_);
+    }
   }
 
   ros::NodeHandle nh_;
@@ -679,7 +944,10 @@ class StereoSlamNode {
   std::unique_ptr<message_filters::Synchronizer<Exact>> exact_;
   std::unique_ptr<message_filters::Synchronizer<Approx>> approx_;
   ros::Publisher odometry_pub_, path_pub_, points_pub_, keyframes_pub_;
-  ros::ServiceServer reset_service_, save_service_;
+  ros::Publisher dense_points_pub_, octomap_points_pub_, octomap_markers_pub_, dem_pub_;
+  image_transport::ImageTransport private_it_;
+  image_transport::Publisher hillshade_pub_;
+  ros::ServiceServer reset_service_, save_service_, save_dense_service_, export_dem_service_, clear_dense_service_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener listener_;
   tf2_ros::TransformBroadcaster broadcaster_;
@@ -698,6 +966,9 @@ class StereoSlamNode {
   // The SLAM and what the worker keeps between pairs (services lock it too).
   std::mutex slam_mutex_;
   std::unique_ptr<ss::StereoSlam> slam_;
+  std::unique_ptr<dm::DenseMap> dense_;  ///< with the SLAM's map, when dense_map/enabled
+  std::int64_t last_dense_ns_ = 0;
+  bool dense_dirty_ = false;
   std::int64_t last_stamp_ns_ = 0, previous_stamp_ns_ = 0, last_path_ns_ = 0, last_map_ns_ = 0;
   ss::TrackingState previous_state_ = ss::TrackingState::kNotInitialized;
   std::optional<pp::Pose> T_odom_base_, T_map_base_previous_, last_T_cam_base_;
@@ -717,6 +988,10 @@ class StereoSlamNode {
   ss::FrameResult last_result_;
   double last_node_s_ = 0, total_slam_s_ = 0;
   int keyframes_ = 0, map_points_ = 0, loops_ = 0;
+  int dense_keyframes_ = 0;
+  long dense_failures_ = 0;
+  std::size_t dense_voxels_ = 0, octomap_leaves_ = 0, dense_bytes_ = 0;
+  double last_fuse_s_ = 0;
 };
 
 }  // namespace

@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
   const pp::world::Scene scene = pp::world::generateScene(cfg);
   const pp::world::Renderer renderer(scene);
   const pp::world::Dem dem = pp::world::groundTruthDem(renderer, cell);
-  for (const pp::Status& s :
-       {pp::world::writeDemGeoTiff(dem, out + "/dem.tif"), pp::world::writeDemPointCloud(dem, out + "/terrain.pcd")})
+  for (const pp::Status& s : {pp::writeDemGeoTiff(dem, out + "/dem.tif", pp::world::kGroundTruthDemSource),
+                              pp::world::writeDemPointCloud(dem, out + "/terrain.pcd")})
     if (!s) return cli.fail(s.error(), 1);
   std::ofstream(out + "/scene.yaml") << cfg.toYaml();
   std::printf("wrote %s/dem.tif (%d x %d cells of %.3f m), %s/terrain.pcd, %s/scene.yaml\n", out.c_str(),

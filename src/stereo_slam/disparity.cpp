@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <utility>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -104,6 +105,15 @@ std::string ConfidenceOptions::problem() const {
   return "";
 }
 
+cv::Mat computeFullWidthDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& matcher) {
+  CV_Assert(left.type() == CV_8UC1 && right.type() == CV_8UC1 && left.size() == right.size());
+  const int pad = matcher.num_disparities;
+  cv::Mat pl, pr;
+  cv::copyMakeBorder(left, pl, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(right, pr, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  return computeDisparity(pl, pr, matcher)(cv::Rect(pad, 0, left.cols, left.rows)).clone();
+}
+
 cv::Mat filterDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& disparity,
                         const ConfidenceOptions& options, const DisparityOptions& matcher) {
   CV_Assert(left.type() == CV_8UC1 && right.type() == CV_8UC1 && disparity.type() == CV_32FC1);
@@ -124,7 +134,7 @@ cv::Mat filterDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat
     cv::Mat fl, fr, flipped, disparity_right;
     cv::flip(left, fl, 1);
     cv::flip(right, fr, 1);
-    flipped = computeDisparity(fr, fl, matcher);
+    flipped = options.lr_full_width ? computeFullWidthDisparity(fr, fl, matcher) : computeDisparity(fr, fl, matcher);
     cv::flip(flipped, disparity_right, 1);
     for (int v = 0; v < out.rows; ++v) {
       float* d = out.ptr<float>(v);
@@ -142,6 +152,60 @@ cv::Mat filterDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat
 cv::Mat computeConfidentDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& matcher,
                                   const ConfidenceOptions& confidence) {
   return filterDisparity(left, right, computeDisparity(left, right, matcher), confidence, matcher);
+}
+
+std::string HoleFillOptions::problem() const {
+  if (max_gap_px < 1) return "max_gap_px must be at least 1";
+  if (median_window > 1 && (median_window % 2 == 0 || median_window > 31))
+    return "median_window must be odd and at most 31 (<= 1: no median)";
+  return "";
+}
+
+cv::Mat fillDisparityHoles(const cv::Mat& disparity, const HoleFillOptions& options) {
+  CV_Assert(disparity.type() == CV_32FC1);
+  cv::Mat out = disparity.clone();
+  cv::Mat filled(out.size(), CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < out.rows; ++v) {
+    float* d = out.ptr<float>(v);
+    std::uint8_t* f = filled.ptr<std::uint8_t>(v);
+    for (int u = 0; u < out.cols; ++u)
+      if (!known(d[u])) d[u] = 0.0f;  // one encoding of unknown (NaN, negatives -> 0)
+    int u = 0;
+    while (u < out.cols) {
+      if (known(d[u])) {
+        ++u;
+        continue;
+      }
+      const int begin = u;
+      while (u < out.cols && !known(d[u])) ++u;
+      // [begin, u) is unknown; a run touching a border has one side only: no background to trust.
+      if (begin == 0 || u == out.cols || u - begin > options.max_gap_px) continue;
+      const float background = std::min(d[begin - 1], d[u]);
+      for (int k = begin; k < u; ++k) {
+        d[k] = background;
+        f[k] = 1;
+      }
+    }
+  }
+  const int r = options.median_window / 2;
+  if (r < 1) return out;
+  // The scanline fill leaves horizontal streaks; a median across rows (of the filled map, so that
+  // neighbouring fills vote too) removes them without touching the measured pixels.
+  const cv::Mat source = out.clone();
+  std::vector<float> values;
+  for (int v = 0; v < out.rows; ++v) {
+    for (int u = 0; u < out.cols; ++u) {
+      if (!filled.at<std::uint8_t>(v, u)) continue;
+      values.clear();
+      for (int y = std::max(0, v - r); y <= std::min(out.rows - 1, v + r); ++y)
+        for (int x = std::max(0, u - r); x <= std::min(out.cols - 1, u + r); ++x)
+          if (const float s = source.at<float>(y, x); known(s)) values.push_back(s);
+      auto mid = values.begin() + static_cast<long>(values.size() / 2);
+      std::nth_element(values.begin(), mid, values.end());
+      out.at<float>(v, u) = *mid;  // values holds the pixel itself, so it is never empty
+    }
+  }
+  return out;
 }
 
 DisparityScores scoreDisparity(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& mask) {

@@ -130,6 +130,8 @@ void StereoSlam::Impl::initialize(Frame& f, FrameResult& r) {
     database.clear();
     reference_keyframe = -1;
     r.keyframe = false;
+    r.keyframe_id = -1;
+    r.disparity.release();
     r.message = "not enough stereo points to start the map (" + std::to_string(created) + " of " +
                 std::to_string(options.tracking.min_init_points) + ")";
     return;
@@ -349,6 +351,8 @@ void StereoSlam::Impl::makeKeyframe(Frame& f, FrameResult& r) {
   reference_keyframe = id;
   frames_since_keyframe = 0;
   r.keyframe = true;
+  r.keyframe_id = id;
+  r.disparity = disparity;
   if (id > 0) {
     auto ba = localBundleAdjustment(map, id, camera, options.bundle_adjustment);
     if (ba) f.T_map_cam = map.keyframe(id).T_map_cam;

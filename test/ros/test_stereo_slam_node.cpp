@@ -19,8 +19,10 @@
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
+#include <pcl_conversions/pcl_conversions.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -31,11 +33,14 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "planetary_perception/ExportDem.h"
 #include "planetary_perception/SaveMap.h"
+#include "planetary_perception/dense_mapping/cloud.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/tf_lookup.h"
 #include "planetary_perception/stereo_slam/slam.h"
@@ -253,6 +258,107 @@ TEST(StereoSlamNode, TheBagReplayFollowsTheGroundTruth) {
   EXPECT_GT(out.cloud->width * out.cloud->height, 100u);
   EXPECT_GE(out.keyframes->poses.size(), 2u);
   EXPECT_EQ(out.keyframes->header.frame_id, "map");
+}
+
+TEST(StereoSlamNode, TheDenseMapOfTheReplayIsPublishedSavedAndExported) {
+  // After the replay (the test above waited for it): the latched dense topics of its keyframes.
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  sensor_msgs::PointCloud2ConstPtr dense;
+  visualization_msgs::MarkerArrayConstPtr markers;
+  nav_msgs::OccupancyGridConstPtr dem;
+  sensor_msgs::ImageConstPtr shade;
+  const auto keep = [&](auto& slot) {
+    return [&](const auto& m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      slot = m;
+    };
+  };
+  auto s1 = nh.subscribe<sensor_msgs::PointCloud2>("stereo_slam/dense_points", 1, keep(dense));
+  auto s2 = nh.subscribe<visualization_msgs::MarkerArray>("stereo_slam/octomap_markers", 1, keep(markers));
+  auto s3 = nh.subscribe<nav_msgs::OccupancyGrid>("stereo_slam/dem", 1, keep(dem));
+  auto s4 = nh.subscribe<sensor_msgs::Image>("stereo_slam/hillshade", 1, keep(shade));
+  ASSERT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return dense && dense->width > 0 && markers && dem && !dem->data.empty() && shade && shade->width > 0;
+      },
+      60))
+      << "the dense topics did not all arrive non-empty";
+  EXPECT_EQ(dense->header.frame_id, "map");
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  pcl::fromROSMsg(*dense, cloud);
+  ASSERT_GT(cloud.size(), 2000u);
+  // The map is the base's pose at the first pair, on the sand: the terrain around it lies near
+  // z = 0 (dunes of 0.2 m, rocks), which a wrong camera-to-map chain would not give.
+  std::vector<float> z;
+  for (const auto& p : cloud) z.push_back(p.z);
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  EXPECT_LT(std::abs(z[z.size() / 2]), 0.3) << "median height of the dense map in map";
+  ASSERT_EQ(markers->markers.size(), 2u);  // DELETEALL, then the cubes
+  EXPECT_EQ(markers->markers[1].type, visualization_msgs::Marker::CUBE_LIST);
+  EXPECT_GT(markers->markers[1].points.size(), 1000u);
+  EXPECT_EQ(dem->header.frame_id, "map");
+  EXPECT_FLOAT_EQ(dem->info.resolution, 0.3f);
+  EXPECT_GT(std::count_if(dem->data.begin(), dem->data.end(), [](std::int8_t v) { return v >= 0; }), 20);
+  EXPECT_EQ(shade->encoding, "mono8");
+
+  const fs::path folder = fs::temp_directory_path() / ("pp_dense_map_" + std::to_string(::getpid()));
+  planetary_perception::SaveMap save;
+  for (const char* name : {"map.ot", "map.bt", "map.ply"}) {
+    save.request.path = (folder / name).string();
+    ASSERT_TRUE(ros::service::call("stereo_slam/save_dense_map", save));
+    EXPECT_TRUE(save.response.success) << save.response.message;
+    EXPECT_TRUE(fs::is_regular_file(folder / name)) << name;
+  }
+  const auto back = pp::dense_mapping::readCloud((folder / "map.ply").string());
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back->size(), cloud.size());
+  save.request.path = "/proc/pp_no_such_folder/map.bt";
+  ASSERT_TRUE(ros::service::call("stereo_slam/save_dense_map", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find("/proc/pp_no_such_folder"), std::string::npos) << save.response.message;
+  save.request.path = (folder / "map.xyz").string();
+  ASSERT_TRUE(ros::service::call("stereo_slam/save_dense_map", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find(".xyz"), std::string::npos) << save.response.message;
+
+  planetary_perception::ExportDem exported;
+  exported.request.directory = (folder / "dem").string();
+  ASSERT_TRUE(ros::service::call("stereo_slam/export_dem", exported));
+  EXPECT_TRUE(exported.response.success) << exported.response.message;
+  EXPECT_TRUE(fs::is_regular_file(exported.response.dem_path)) << exported.response.dem_path;
+  EXPECT_TRUE(fs::is_regular_file(exported.response.hillshade_path)) << exported.response.hillshade_path;
+  EXPECT_GT(exported.response.cells_with_data, 20u);
+  exported.request.resolution_m = -1;
+  ASSERT_TRUE(ros::service::call("stereo_slam/export_dem", exported));
+  EXPECT_FALSE(exported.response.success);
+  EXPECT_NE(exported.response.message.find("resolution_m"), std::string::npos) << exported.response.message;
+  exported.request.resolution_m = 0;
+  exported.request.directory = "/proc/pp_no_such_folder";
+  ASSERT_TRUE(ros::service::call("stereo_slam/export_dem", exported));
+  EXPECT_FALSE(exported.response.success);
+  EXPECT_NE(exported.response.message.find("/proc/pp_no_such_folder"), std::string::npos) << exported.response.message;
+
+  // Cleared: nothing to save, the SLAM's map kept; the topics empty.
+  std_srvs::Trigger clear;
+  ASSERT_TRUE(ros::service::call("stereo_slam/clear_dense_map", clear));
+  EXPECT_TRUE(clear.response.success) << clear.response.message;
+  save.request.path = (folder / "again.ply").string();
+  ASSERT_TRUE(ros::service::call("stereo_slam/save_dense_map", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find("nothing mapped yet"), std::string::npos) << save.response.message;
+  EXPECT_TRUE(spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return dense->width == 0;
+      },
+      10));
+  planetary_perception::SaveMap slam_save;
+  slam_save.request.path = (folder / "slam").string();
+  ASSERT_TRUE(ros::service::call("stereo_slam/save", slam_save));
+  EXPECT_TRUE(slam_save.response.success) << "the SLAM's map went with the dense map: " << slam_save.response.message;
+  fs::remove_all(folder);
 }
 
 TEST(StereoSlamNode, DiagnosticsCountEveryPairAndNoDrop) {

@@ -304,6 +304,34 @@ TEST(ShippedConfigs, StereoSlamFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(slam.loop.inlier_px);
   PP_EXPECT_DEFAULT(slam.pose_graph.max_iterations);
   PP_EXPECT_DEFAULT(slam.pose_graph.huber);
+  PP_EXPECT_DEFAULT(dense_map);
+  PP_EXPECT_DEFAULT(dense_map_min_period_s);
+  PP_EXPECT_DEFAULT(dense_map_markers);
+  PP_EXPECT_DEFAULT(dense.confidence.min_ssim);
+  PP_EXPECT_DEFAULT(dense.confidence.window);
+  PP_EXPECT_DEFAULT(dense.confidence.left_right_check);
+  PP_EXPECT_DEFAULT(dense.confidence.lr_max_diff_px);
+  PP_EXPECT_DEFAULT(dense.confidence.lr_full_width);
+  PP_EXPECT_DEFAULT(dense.cloud.stride);
+  PP_EXPECT_DEFAULT(dense.cloud.min_depth_m);
+  PP_EXPECT_DEFAULT(dense.cloud.max_depth_m);
+  PP_EXPECT_DEFAULT(dense.voxels.resolution_m);
+  PP_EXPECT_DEFAULT(dense.voxels.min_hits);
+  PP_EXPECT_DEFAULT(dense.voxels.centroid);
+  PP_EXPECT_DEFAULT(dense.octomap);
+  PP_EXPECT_DEFAULT(dense.occupancy.resolution_m);
+  PP_EXPECT_DEFAULT(dense.occupancy.max_range_m);
+  PP_EXPECT_DEFAULT(dense.occupancy.discretised);
+  PP_EXPECT_DEFAULT(dense.occupancy.prob_hit);
+  PP_EXPECT_DEFAULT(dense.occupancy.prob_miss);
+  PP_EXPECT_DEFAULT(dense.occupancy.clamp_min);
+  PP_EXPECT_DEFAULT(dense.occupancy.clamp_max);
+  PP_EXPECT_DEFAULT(dense.dem.resolution_m);
+  PP_EXPECT_DEFAULT(dense.dem.fill_max_cells);
+  PP_EXPECT_DEFAULT(dense.dem.sun_azimuth_deg);
+  PP_EXPECT_DEFAULT(dense.dem.sun_elevation_deg);
+  PP_EXPECT_DEFAULT(dense.refuse_translation_m);
+  PP_EXPECT_DEFAULT(dense.refuse_rotation_deg);
 #undef PP_EXPECT_DEFAULT
 }
 

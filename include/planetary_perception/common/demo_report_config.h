@@ -62,6 +62,7 @@ struct DemoReportConfig {
   struct SlamTopic {
     std::string odometry;      ///< e.g. slam_demo/stereo_slam/odometry
     std::string ground_truth;  ///< e.g. slam_demo/ground_truth/base_pose
+    std::string dense_points;  ///< optional, e.g. slam_demo/stereo_slam/dense_points: the dense map's size
     double timeout_s = 180.0;
   };
   std::vector<SlamTopic> slam_topics;
@@ -120,6 +121,7 @@ struct DemoReportConfig {
       SlamTopic topic;
       t.require("odometry", topic.odometry, nonEmpty());
       t.require("ground_truth", topic.ground_truth, nonEmpty());
+      t.read("dense_points", topic.dense_points);
       t.read("timeout_s", topic.timeout_s, positive<double>());
       c.slam_topics.push_back(topic);
     }

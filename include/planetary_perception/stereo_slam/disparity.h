@@ -32,9 +32,20 @@ struct ConfidenceOptions {
   int window = 7;                ///< SSIM window (odd)
   bool left_right_check = true;  ///< explicit check against the right view's disparity
   double lr_max_diff_px = 1.0;   ///< |d_L(u) - d_R(u - d_L(u))| allowed
+  /// The right view's disparity of the left-right check over the full width
+  /// (computeFullWidthDisparity): the matcher leaves a band of num_disparities columns at the right
+  /// view's right border unsearched, and without this every left pixel that maps into it fails the
+  /// check (a band of the left image that was matched fine).
+  bool lr_full_width = true;
 
   std::string problem() const;
 };
+
+/// computeDisparity over the full width: OpenCV's matchers leave the first num_disparities columns
+/// unknown (not every candidate fits in the right image), so both images are padded on the left by
+/// num_disparities replicated columns and the result is cropped back. Pixels whose true match lies
+/// outside the right image get a guess from the padding, left to the confidence filter.
+cv::Mat computeFullWidthDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& matcher);
 
 /// The disparity with unconfident pixels set to 0 (unknown): those whose SSIM between the left
 /// image and the right image warped by the disparity is below min_ssim and, with
@@ -47,6 +58,25 @@ cv::Mat filterDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat
 /// computeDisparity followed by filterDisparity with the same matcher options.
 cv::Mat computeConfidentDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& matcher,
                                   const ConfidenceOptions& confidence);
+
+/// Hole filling after the confidence filter, as SGM does (Hirschmueller 2008): each run of unknown
+/// pixels along a row is given the lower (background) of the two valid disparities that bound it,
+/// because a hole next to a depth edge is mostly an occlusion of the far surface. The filled map is
+/// for full-density consumers and the dense benchmark; 3-D points should come from the confident
+/// (unfilled) map, since a filled pixel is a guess, not a measurement.
+struct HoleFillOptions {
+  int max_gap_px = 64;    ///< longer runs stay unknown (too little evidence of one surface across them)
+  int median_window = 3;  ///< odd; a median of the known neighbours smooths filled pixels only; <= 1: none
+
+  std::string problem() const;
+};
+
+/// The disparity (CV_32FC1, <= 0 or not finite: unknown) with the runs of unknown pixels that are
+/// bounded on both sides in the row and at most max_gap_px long filled with min(left, right) of
+/// the bounding disparities, then the filled pixels (only) replaced by the median of the known
+/// pixels in their median_window x median_window neighbourhood. Runs that touch the image border
+/// or are too long stay 0 (unknown). Known input pixels are returned unchanged.
+cv::Mat fillDisparityHoles(const cv::Mat& disparity, const HoleFillOptions& options = HoleFillOptions());
 
 /// Accuracy of a disparity map against ground truth, over the evaluated pixels: finite truth and
 /// mask != 0. Under the Middlebury rule used by bad1/bad2, a pixel the estimate leaves unknown

@@ -82,6 +82,8 @@ struct FrameResult {
   int stereo_matches = 0;
   int tracked = 0;        ///< map points matched (inliers after refinement)
   bool keyframe = false;  ///< a keyframe was made of this frame
+  int keyframe_id = -1;   ///< its id in the map
+  cv::Mat disparity;      ///< at a keyframe: the dense disparity computed for it (CV_32FC1), if any
   bool relocalized = false;
   bool loop_closed = false;  ///< a loop was closed at this frame (the map and past poses moved)
   double seconds = 0;        ///< processing time, of which:

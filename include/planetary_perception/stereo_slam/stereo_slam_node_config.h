@@ -7,6 +7,7 @@
 
 #include "planetary_perception/common/config.h"
 #include "planetary_perception/common/frames.h"
+#include "planetary_perception/dense_mapping/dense_map.h"
 #include "planetary_perception/stereo_slam/slam.h"
 
 namespace planetary_perception::stereo_slam {
@@ -34,6 +35,10 @@ struct StereoSlamNodeConfig {
   double path_min_period_s = 0.5;        ///< ~path at most this often (0: every pair); always after a loop closure
   int path_max_length = 0;               ///< the newest poses on ~path (0: the whole trajectory)
   SlamOptions slam;
+  bool dense_map = true;                ///< fuse every keyframe's disparity into the dense map
+  double dense_map_min_period_s = 2.0;  ///< the dense map's topics at keyframes, at most this often (0: each)
+  bool dense_map_markers = true;        ///< also ~octomap_markers (a cube per occupied leaf)
+  dense_mapping::DenseMapOptions dense;
 
   static StereoSlamNodeConfig fromConfig(ConfigReader& r) {
     StereoSlamNodeConfig c;
@@ -58,6 +63,11 @@ struct StereoSlamNodeConfig {
     r.read("path_max_length", c.path_max_length, inRange(0, 100000000));
     ConfigReader s = r.child("slam");
     c.slam = SlamOptions::fromConfig(s);
+    ConfigReader d = r.child("dense_map");
+    d.read("enabled", c.dense_map);
+    d.read("publish_min_period_s", c.dense_map_min_period_s, nonNegative<double>());
+    d.read("markers", c.dense_map_markers);
+    c.dense = dense_mapping::DenseMapOptions::fromConfig(d);
     return c;
   }
 };

@@ -1,6 +1,7 @@
 // The confidence filter of dense disparity and its evaluation: PFM reading, hand-counted scores,
-// SSIM and the right-to-left warp on synthetic pairs, the filter on a corrupted patch, and plain
-// against filtered SGBM on the real Middlebury 2014 motorcycle pair (quarter resolution).
+// SSIM and the right-to-left warp on synthetic pairs, the filter on a corrupted patch, hole filling
+// on hand-made rows, the full-width matcher, and plain against filtered (and filtered then filled)
+// SGBM on the real Middlebury 2014 motorcycle pair (quarter resolution).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -219,6 +220,103 @@ TEST(DisparityOptionsCheck, Problems) {
   EXPECT_NE(o.problem(), "");
 }
 
+// One row of a disparity map (0: unknown).
+cv::Mat row(const std::vector<float>& values) { return cv::Mat(values, true).reshape(1, 1); }
+
+std::vector<float> values(const cv::Mat& m) { return std::vector<float>(m.begin<float>(), m.end<float>()); }
+
+TEST(DisparityFill, FillsFromTheBackgroundSide) {
+  HoleFillOptions o;
+  o.median_window = 1;  // the scanline fill alone
+  ASSERT_EQ(o.problem(), "");
+  // Foreground (30) right of the hole, then left of it: the lower side (10) wins either way.
+  EXPECT_EQ(values(fillDisparityHoles(row({10, 10, 0, 0, 0, 30, 30}), o)),
+            (std::vector<float>{10, 10, 10, 10, 10, 30, 30}));
+  EXPECT_EQ(values(fillDisparityHoles(row({30, 0, 0, 12.5f, 0, 12}), o)),
+            (std::vector<float>{30, 12.5f, 12.5f, 12.5f, 12, 12}));
+  // NaN and negative pixels are unknown as well.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(values(fillDisparityHoles(row({20, nan, -3, 21}), o)), (std::vector<float>{20, 20, 20, 21}));
+}
+
+TEST(DisparityFill, RespectsTheMaximumGap) {
+  HoleFillOptions o;
+  o.median_window = 1;
+  o.max_gap_px = 4;
+  const cv::Mat five = row({8, 0, 0, 0, 0, 0, 9});
+  EXPECT_EQ(values(fillDisparityHoles(five, o)), values(five));  // 5 > 4: stays unknown
+  o.max_gap_px = 5;
+  EXPECT_EQ(values(fillDisparityHoles(five, o)), (std::vector<float>{8, 8, 8, 8, 8, 8, 9}));
+}
+
+TEST(DisparityFill, LeavesBorderRunsAndEmptyRowsUnknown) {
+  HoleFillOptions o;
+  o.median_window = 1;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Runs touching the left or right border have one side only; NaN comes back as 0 (unknown).
+  EXPECT_EQ(values(fillDisparityHoles(row({0, nan, 7, 0, 7, 0, 0}), o)), (std::vector<float>{0, 0, 7, 7, 7, 0, 0}));
+  EXPECT_EQ(values(fillDisparityHoles(row({0, 0, 0, 0}), o)), (std::vector<float>{0, 0, 0, 0}));
+}
+
+TEST(DisparityFill, MedianSmoothsFilledPixelsOnly) {
+  // Three rows with a hole in the middle one; the row fill gives it 5 (the lower side), and the
+  // 3 x 3 median over the rows above and below (20) overrules it. Measured pixels stay as they are.
+  cv::Mat d(3, 5, CV_32FC1, cv::Scalar(20.0f));
+  d.at<float>(1, 0) = 5.0f;
+  d.at<float>(1, 1) = d.at<float>(1, 2) = 0.0f;
+  const cv::Mat filled = fillDisparityHoles(d, HoleFillOptions());
+  EXPECT_FLOAT_EQ(filled.at<float>(1, 0), 5.0f);
+  EXPECT_FLOAT_EQ(filled.at<float>(1, 2), 20.0f);
+  for (int v = 0; v < 3; ++v)
+    for (int u = 0; u < 5; ++u)
+      if (d.at<float>(v, u) > 0) {
+        EXPECT_FLOAT_EQ(filled.at<float>(v, u), d.at<float>(v, u)) << v << "," << u;
+      }
+  HoleFillOptions bad;
+  bad.max_gap_px = 0;
+  EXPECT_NE(bad.problem(), "");
+  bad = HoleFillOptions();
+  bad.median_window = 4;
+  EXPECT_NE(bad.problem(), "");
+}
+
+TEST(DisparityFullWidth, MatchesTheBandThePlainMatcherLeavesUnknown) {
+  cv::Mat left, right;
+  shiftedPair(kD, left, right);
+  DisparityOptions matcher;
+  matcher.num_disparities = 32;
+  const cv::Mat plain = computeDisparity(left, right, matcher);
+  const cv::Mat full = computeFullWidthDisparity(left, right, matcher);
+  ASSERT_EQ(full.size(), left.size());
+  // Columns [kD + margin, num_disparities): matchable (their match is in the right image), but
+  // outside OpenCV's search band.
+  int band = 0, plain_known = 0, full_right = 0;
+  for (int v = 4; v < left.rows - 4; ++v) {
+    for (int u = kD + 4; u < matcher.num_disparities; ++u) {
+      ++band;
+      plain_known += plain.at<float>(v, u) > 0;
+      full_right += std::abs(full.at<float>(v, u) - kD) <= 1.0f;
+    }
+  }
+  EXPECT_LT(plain_known, band / 20);
+  EXPECT_GT(full_right, band * 9 / 10);
+}
+
+/// A Middlebury 2014 pair: images, the non-occluded mask and the ground truth; empty Mats when a
+/// file does not read.
+struct MiddleburyPair {
+  cv::Mat left, right, mask, truth;
+  bool ok() const { return !left.empty() && !right.empty() && !mask.empty() && !truth.empty(); }
+};
+
+MiddleburyPair loadMiddlebury(const fs::path& dir) {
+  MiddleburyPair p{cv::imread((dir / "im0.png").string(), cv::IMREAD_GRAYSCALE),
+                   cv::imread((dir / "im1.png").string(), cv::IMREAD_GRAYSCALE),
+                   cv::imread((dir / "mask0nocc.png").string(), cv::IMREAD_GRAYSCALE), cv::Mat()};
+  if (const Result<cv::Mat> truth = readPfm((dir / "disp0GT.pfm").string())) p.truth = *truth;
+  return p;
+}
+
 // Middlebury 2014 motorcycle (quarter resolution). Filtering only turns pixels unknown, so under
 // Middlebury's rule (unknown = bad) its bad-2px rate can never be lower than plain SGBM's; the
 // test prints both rules and checks the one under which the filter is better: the bad-2px rate
@@ -227,20 +325,17 @@ TEST(DisparityMiddlebury, FilteredSgbmBad2OverEstimatedPixelsBeatsPlainSgbm) {
   const fs::path dir = fs::path(PP_SHARED_DATA_DIR) / "middlebury2014_motorcycle_q";
   if (!fs::exists(dir / "disp0GT.pfm"))
     GTEST_SKIP() << dir << " is absent (the shared Middlebury 2014 motorcycle pair); the real-pair check is skipped";
-  const cv::Mat left = cv::imread((dir / "im0.png").string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread((dir / "im1.png").string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat mask = cv::imread((dir / "mask0nocc.png").string(), cv::IMREAD_GRAYSCALE);
-  ASSERT_FALSE(left.empty() || right.empty() || mask.empty());
-  const Result<cv::Mat> truth = readPfm((dir / "disp0GT.pfm").string());
-  ASSERT_TRUE(truth.ok()) << truth.error();
-  ASSERT_EQ(truth->size(), left.size());
+  const MiddleburyPair pair = loadMiddlebury(dir);
+  ASSERT_TRUE(pair.ok()) << "cannot read the pair in " << dir;
+  const cv::Mat &left = pair.left, &right = pair.right, &mask = pair.mask;
+  ASSERT_EQ(pair.truth.size(), left.size());
 
   DisparityOptions matcher;
   matcher.num_disparities = 80;  // calib.txt's ndisp = 70, rounded up to 16
   const cv::Mat plain = computeDisparity(left, right, matcher);
   const cv::Mat filtered = filterDisparity(left, right, plain, ConfidenceOptions(), matcher);
-  const DisparityScores p = scoreDisparity(plain, *truth, mask);
-  const DisparityScores f = scoreDisparity(filtered, *truth, mask);
+  const DisparityScores p = scoreDisparity(plain, pair.truth, mask);
+  const DisparityScores f = scoreDisparity(filtered, pair.truth, mask);
   std::printf("Middlebury motorcycle (%d px): unknown = bad: bad1 %.2f%% -> %.2f%%, bad2 %.2f%% -> %.2f%%\n",
               p.evaluated, 100 * p.bad1, 100 * f.bad1, 100 * p.bad2, 100 * f.bad2);
   std::printf(
@@ -252,6 +347,35 @@ TEST(DisparityMiddlebury, FilteredSgbmBad2OverEstimatedPixelsBeatsPlainSgbm) {
   EXPECT_LT(f.bad2_known, p.bad2_known);
   EXPECT_LT(f.epe, p.epe);
   // Under the strict rule (unknown = bad) the filter cannot win: it only removes pixels (printed above).
+}
+
+// The same pair under Middlebury's rule (unknown = bad): the filtered map with its holes filled
+// beats plain SGBM of the same settings, both for the matcher as the SLAM runs it and over the
+// full width (against the full-width matcher alone).
+TEST(DisparityMiddlebury, FilteredAndFilledSgbmBad2BeatsPlainSgbm) {
+  const fs::path dir = fs::path(PP_SHARED_DATA_DIR) / "middlebury2014_motorcycle_q";
+  if (!fs::exists(dir / "disp0GT.pfm"))
+    GTEST_SKIP() << dir << " is absent (the shared Middlebury 2014 motorcycle pair); the real-pair check is skipped";
+  const MiddleburyPair pair = loadMiddlebury(dir);
+  ASSERT_TRUE(pair.ok()) << "cannot read the pair in " << dir;
+  const cv::Mat &left = pair.left, &right = pair.right, &mask = pair.mask;
+
+  DisparityOptions matcher;
+  matcher.num_disparities = 80;
+  for (const bool full_width : {false, true}) {
+    const cv::Mat plain =
+        full_width ? computeFullWidthDisparity(left, right, matcher) : computeDisparity(left, right, matcher);
+    const cv::Mat filled = fillDisparityHoles(filterDisparity(left, right, plain, ConfidenceOptions(), matcher));
+    const DisparityScores p = scoreDisparity(plain, pair.truth, mask);
+    const DisparityScores f = scoreDisparity(filled, pair.truth, mask);
+    std::printf(
+        "Middlebury motorcycle%s, plain -> filtered + filled: bad1 %.2f%% -> %.2f%%, bad2 %.2f%% -> %.2f%%, "
+        "EPE %.3f -> %.3f px, density %.2f%% -> %.2f%%\n",
+        full_width ? " (full width)" : "", 100 * p.bad1, 100 * f.bad1, 100 * p.bad2, 100 * f.bad2, p.epe, f.epe,
+        100 * p.density, 100 * f.density);
+    EXPECT_LT(f.bad2, p.bad2) << (full_width ? "full width" : "plain matcher");
+    EXPECT_GT(f.density, p.density);
+  }
 }
 
 }  // namespace

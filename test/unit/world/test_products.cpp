@@ -91,7 +91,7 @@ TEST(Export, DemIsTheTopSurfaceAndRoundTripsThroughGeoTiff) {
   EXPECT_NEAR(dem.height.at<float>(r, c), top.z(), 0.002);
 
   const std::string path = ::testing::TempDir() + "/pp_dem.tif";
-  ASSERT_TRUE(writeDemGeoTiff(dem, path).ok());
+  ASSERT_TRUE(writeDemGeoTiff(dem, path, kGroundTruthDemSource).ok());
   const auto back = readDemGeoTiff(path);
   ASSERT_TRUE(back.ok()) << back.error();
   EXPECT_DOUBLE_EQ(back->x0_m, dem.x0_m);
@@ -100,7 +100,7 @@ TEST(Export, DemIsTheTopSurfaceAndRoundTripsThroughGeoTiff) {
   EXPECT_EQ(cv::norm(back->height, dem.height, cv::NORM_INF), 0.0);
   EXPECT_TRUE(writeDemPointCloud(dem, ::testing::TempDir() + "/pp_dem.pcd").ok());
   EXPECT_FALSE(readDemGeoTiff("/nonexistent/dem.tif").ok());
-  EXPECT_FALSE(writeDemGeoTiff(dem, "/nonexistent/dir/dem.tif").ok());
+  EXPECT_FALSE(writeDemGeoTiff(dem, "/nonexistent/dir/dem.tif", kGroundTruthDemSource).ok());
   fs::remove(path);
 }
 
