@@ -278,13 +278,29 @@ TEST(StereoSlamNode, TheDenseMapOfTheReplayIsPublishedSavedAndExported) {
   auto s2 = nh.subscribe<visualization_msgs::MarkerArray>("stereo_slam/octomap_markers", 1, keep(markers));
   auto s3 = nh.subscribe<nav_msgs::OccupancyGrid>("stereo_slam/dem", 1, keep(dem));
   auto s4 = nh.subscribe<sensor_msgs::Image>("stereo_slam/hillshade", 1, keep(shade));
-  ASSERT_TRUE(spinUntil(
+  NodeOutputs out("stereo_slam");
+  const bool arrived = spinUntil(
       [&] {
         std::lock_guard<std::mutex> lock(mutex);
         return dense && dense->width > 0 && markers && dem && !dem->data.empty() && shade && shade->width > 0;
       },
-      60))
-      << "the dense topics did not all arrive non-empty";
+      60);
+  if (!arrived) {
+    spinUntil([&] { return !out.diagnostic("dense map voxels").empty(); }, 5);
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto state = [](const auto& m, std::size_t size) {
+      return !m ? std::string("none") : "size " + std::to_string(size);
+    };
+    FAIL() << "the dense topics did not all arrive non-empty: ~dense_points " << state(dense, dense ? dense->width : 0)
+           << ", ~octomap_markers " << state(markers, markers ? markers->markers.size() : 0) << ", ~dem "
+           << state(dem, dem ? dem->data.size() : 0) << ", ~hillshade " << state(shade, shade ? shade->width : 0)
+           << "; the node's diagnostics: " << out.diagnostics.message << ", pairs processed "
+           << out.diagnostic("pairs processed") << ", keyframes " << out.diagnostic("keyframes")
+           << ", dense map keyframes " << out.diagnostic("dense map keyframes") << ", voxels "
+           << out.diagnostic("dense map voxels") << ", not fused " << out.diagnostic("keyframes not fused")
+           << "; log:\n"
+           << out.allLog();
+  }
   EXPECT_EQ(dense->header.frame_id, "map");
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   pcl::fromROSMsg(*dense, cloud);
