@@ -138,8 +138,7 @@ class Throttle {
 
 class StereoSlamNode {
  public:
-  StereoSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh)
-      : nh_(nh), it_(nh), private_it_(pnh), tf_(ros::Duration(30)), listener_(tf_) {
+  StereoSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh), tf_(ros::Duration(30)), listener_(tf_) {
     cfg_ = glue::loadConfig<ss::StereoSlamNodeConfig>(pnh);
     // The vocabulary is read when the map starts (at the first pair): a bad file must stop the
     // node now, naming the parameter.
@@ -158,7 +157,9 @@ class StereoSlamNode {
     octomap_points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("octomap_points", 1, true);
     octomap_markers_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("octomap_markers", 1, true);
     dem_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("dem", 1, true);
-    hillshade_pub_ = private_it_.advertise("hillshade", 1, true);
+    // A plain latched publisher: image_transport publishes only while someone subscribes, so a
+    // latched hillshade would be lost on the viewers that come later.
+    hillshade_pub_ = pnh.advertise<Image>("hillshade", 1, true);
     save_dense_service_ = pnh.advertiseService("save_dense_map", &StereoSlamNode::onSaveDense, this);
     export_dem_service_ = pnh.advertiseService("export_dem", &StereoSlamNode::onExportDem, this);
     clear_dense_service_ = pnh.advertiseService("clear_dense_map", &StereoSlamNode::onClearDense, this);
@@ -944,9 +945,7 @@ class StereoSlamNode {
   std::unique_ptr<message_filters::Synchronizer<Exact>> exact_;
   std::unique_ptr<message_filters::Synchronizer<Approx>> approx_;
   ros::Publisher odometry_pub_, path_pub_, points_pub_, keyframes_pub_;
-  ros::Publisher dense_points_pub_, octomap_points_pub_, octomap_markers_pub_, dem_pub_;
-  image_transport::ImageTransport private_it_;
-  image_transport::Publisher hillshade_pub_;
+  ros::Publisher dense_points_pub_, octomap_points_pub_, octomap_markers_pub_, dem_pub_, hillshade_pub_;
   ros::ServiceServer reset_service_, save_service_, save_dense_service_, export_dem_service_, clear_dense_service_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener listener_;

@@ -278,11 +278,16 @@ TEST(StereoSlamNode, TheDenseMapOfTheReplayIsPublishedSavedAndExported) {
   auto s2 = nh.subscribe<visualization_msgs::MarkerArray>("stereo_slam/octomap_markers", 1, keep(markers));
   auto s3 = nh.subscribe<nav_msgs::OccupancyGrid>("stereo_slam/dem", 1, keep(dem));
   auto s4 = nh.subscribe<sensor_msgs::Image>("stereo_slam/hillshade", 1, keep(shade));
+  // The odometry of the last pair comes before its keyframe is fused: wait for the final map, the
+  // one the diagnostics count (every keyframe fused, as many voxels as published).
   NodeOutputs out("stereo_slam");
   const bool arrived = spinUntil(
       [&] {
+        const std::string keyframes = out.diagnostic("keyframes"), voxels = out.diagnostic("dense map voxels");
         std::lock_guard<std::mutex> lock(mutex);
-        return dense && dense->width > 0 && markers && dem && !dem->data.empty() && shade && shade->width > 0;
+        return dense && dense->width > 0 && markers && dem && !dem->data.empty() && shade && shade->width > 0 &&
+               !keyframes.empty() && keyframes == out.diagnostic("dense map keyframes") &&
+               voxels == std::to_string(dense->width);
       },
       60);
   if (!arrived) {
