@@ -670,8 +670,8 @@ class StereoSlamNode {
     grid.header = header;
     Image shade;
     shade.header = header;
-    if (dense_ && !dense_->empty()) {
-      if (const auto dem = dense_->dem()) {
+    if (!fused.empty()) {  // the DEM of the voxels just gathered, not gathered again by DenseMap::dem()
+      if (const auto dem = dm::buildDem(fused, cfg_.dense.dem)) {
         grid = demGrid(dem->max, header);
         shade = glue::toImageMsg(
             dm::hillshade(dem->max, cfg_.dense.dem.sun_azimuth_deg, cfg_.dense.dem.sun_elevation_deg), "mono8", header);

@@ -19,7 +19,7 @@ Dem groundTruthDem(const Renderer& renderer, double cell_m) {
   return dem;
 }
 
-Status writeDemPointCloud(const Dem& dem, const std::string& path) {
+pcl::PointCloud<pcl::PointXYZ> demPointCloud(const Dem& dem) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   for (int r = 0; r < dem.height.rows; ++r)
     for (int c = 0; c < dem.height.cols; ++c) {
@@ -28,6 +28,11 @@ Status writeDemPointCloud(const Dem& dem, const std::string& path) {
         cloud.push_back(pcl::PointXYZ(static_cast<float>(dem.x0_m + c * dem.cell_m),
                                       static_cast<float>(dem.y_max_m - r * dem.cell_m), z));
     }
+  return cloud;
+}
+
+Status writeDemPointCloud(const Dem& dem, const std::string& path) {
+  const pcl::PointCloud<pcl::PointXYZ> cloud = demPointCloud(dem);
   if (cloud.empty()) return Status::failure(path + ": the DEM has no cells with data");
   if (pcl::io::savePCDFileBinary(path, cloud) != 0) return Status::failure(path + ": PCL cannot write it");
   return okStatus();

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
 #include <opencv2/core.hpp>
 
 #include "planetary_perception/common/dem.h"
@@ -20,7 +22,9 @@ inline constexpr const char* kGroundTruthDemSource = "planetary_perception synth
 /// The top surface of the renderer's scene sampled every cell_m over its ground.
 Dem groundTruthDem(const Renderer& renderer, double cell_m);
 
-/// Binary PCD of the DEM's cells as points (x, y, z in the map frame), NaN cells left out.
+/// The DEM's cells as points (x, y, z in the map frame), NaN cells left out.
+pcl::PointCloud<pcl::PointXYZ> demPointCloud(const Dem& dem);
+/// demPointCloud as a binary PCD.
 Status writeDemPointCloud(const Dem& dem, const std::string& path);
 
 }  // namespace planetary_perception::world

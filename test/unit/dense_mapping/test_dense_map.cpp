@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include <pcl/common/io.h>
 #include <unistd.h>
 #include <opencv2/imgproc.hpp>
 
@@ -15,6 +16,7 @@
 #include "planetary_perception/dense_mapping/dense_map.h"
 #include "planetary_perception/dense_mapping/map_evaluation.h"
 #include "planetary_perception/stereo_slam/features.h"
+#include "planetary_perception/world/export.h"
 #include "planetary_perception/world/renderer.h"
 
 namespace pp = planetary_perception;
@@ -266,18 +268,8 @@ TEST(DenseMap, TheWorldsTerrainFromAShortSequenceAtTheTruePosesMatchesItsGroundT
   const dm::Cloud fused = map.occupied();
   ASSERT_GT(fused.size(), 2000u);
   const pp::world::Renderer renderer(scene);
-  const auto& g = scene.ground;
-  const double cell = 0.02;
-  const int cols = static_cast<int>((g.xMax() - g.x0_m) / cell), rows = static_cast<int>((g.yMax() - g.y0_m) / cell);
-  const cv::Mat top = renderer.topSurface(g.x0_m, g.y0_m, cell, cols, rows);  // row 0 at the north edge
   dm::Cloud reference;
-  for (int r = 0; r < top.rows; ++r)
-    for (int c = 0; c < top.cols; ++c)
-      if (const float z = top.at<float>(r, c); std::isfinite(z)) {
-        dm::Point p;
-        p.x = static_cast<float>(g.x0_m + c * cell), p.y = static_cast<float>(g.y0_m + (rows - 1 - r) * cell), p.z = z;
-        reference.push_back(p);
-      }
+  pcl::copyPointCloud(pp::world::demPointCloud(pp::world::groundTruthDem(renderer, 0.02)), reference);
   dm::MapEvaluationOptions options;
   options.icp = false;  // the true poses: any offset is the map's own
   const auto evaluation = dm::evaluateMap(fused, reference, options);
