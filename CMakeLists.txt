@@ -204,6 +204,7 @@ target_link_libraries(${PROJECT_NAME}_world PUBLIC
 
 # ---- ROS glue library: with nodes/, the only code that includes ROS headers --------------------
 add_library(${PROJECT_NAME}_ros
+  src/ros/activity.cpp
   src/ros/conversions.cpp
   src/ros/param_loader.cpp
   src/ros/tf_lookup.cpp
@@ -301,6 +302,10 @@ install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch rviz
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# roslaunch runs the env-loader on a second computer (pipeline.launch's machine "compute"; from an
+# install space, compute_env_loader:=<prefix>/lib/planetary_perception/env_loader.sh).
+install(PROGRAMS scripts/env_loader.sh
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---- tests -------------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -415,7 +420,13 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_lint gtest_main)
   target_compile_definitions(test_lint PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
 
+  catkin_add_gtest(test_launch_files test/unit/test_launch_files.cpp)
+  target_link_libraries(test_launch_files gtest_main)
+  target_compile_definitions(test_launch_files PRIVATE PP_SOURCE_DIR="${PP_SOURCE_DIR}")
+  add_dependencies(test_launch_files ${PP_NODES})
+
   catkin_add_gtest(test_ros_glue
+    test/unit/ros/test_activity.cpp
     test/unit/ros/test_conversions.cpp
     test/unit/ros/test_param_loader.cpp
   )
@@ -579,6 +590,16 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node
     ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
 
+  # replay.launch (the SLAM sequence twice, looped) and record.launch as users run them.
+  set(PP_TEST_RECORD ${CMAKE_BINARY_DIR}/test_data/replay_record)
+  file(MAKE_DIRECTORY ${PP_TEST_RECORD})
+  add_executable(test_replay EXCLUDE_FROM_ALL test/ros/test_replay.cpp)
+  target_link_libraries(test_replay ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
+  add_dependencies(test_replay segmentation stereo_slam pp_test_slam_sequence)
+  add_dependencies(tests test_replay)
+  add_rostest(test/ros/replay.test DEPENDENCIES test_replay
+    ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag record_prefix:=${PP_TEST_RECORD}/recorded)
+
   # The toolpoint servo against the simulated arm: pose setpoints and twists to the target, bad goals.
   add_rostest_gtest(test_toolpoint_servo_node test/ros/toolpoint_servo.test test/ros/test_toolpoint_servo.cpp)
   target_link_libraries(test_toolpoint_servo_node ${PROJECT_NAME}_ros ${PROJECT_NAME}_toolpoint_servoing
@@ -590,4 +611,18 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_rover_frames_node PRIVATE
     ROVER_FRAMES_BIN="$<TARGET_FILE:rover_frames>" PP_SOURCE_DIR="${PP_SOURCE_DIR}")
   add_dependencies(test_rover_frames_node rover_frames)
+
+  # The bad-input campaign: the five perception nodes on the test data above, fed malformed and
+  # edge-case input; corrupt and missing files at start-up.
+  add_executable(test_bad_input_campaign_node EXCLUDE_FROM_ALL test/ros/test_bad_input_campaign.cpp)
+  target_link_libraries(test_bad_input_campaign_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
+    ${PROJECT_NAME}_skyline_localization ${PROJECT_NAME}_world)
+  target_compile_definitions(test_bad_input_campaign_node PRIVATE
+    SEGMENTATION_BIN="$<TARGET_FILE:segmentation>" SKYLINE_LOCALIZATION_BIN="$<TARGET_FILE:skyline_localization>"
+    STEREO_SLAM_BIN="$<TARGET_FILE:stereo_slam>" TUBE_LOCALIZATION_BIN="$<TARGET_FILE:tube_localization>")
+  add_dependencies(test_bad_input_campaign_node pp_test_model pp_test_skyline pp_test_slam_sequence pp_test_tube_depot
+    segmentation simulated_arm skyline_localization stereo_slam toolpoint_servo tube_localization)
+  add_dependencies(tests test_bad_input_campaign_node)
+  add_rostest(test/ros/bad_input_campaign.test DEPENDENCIES test_bad_input_campaign_node
+    ARGS test_data:=${CMAKE_BINARY_DIR}/test_data)
 endif()

@@ -55,6 +55,12 @@ demo: build
 	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
 	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
 
+# The demo under Xvfb with rviz: the suite's view and each node's, as docs/rviz_<view>.png (README, Screenshots).
+.PHONY: screenshots
+screenshots: build
+	@$(MAKE) --no-print-directory $(DEMO_DATA)
+	bash $(ROOT)/scripts/screenshots.sh $(ROOT)/docs
+
 # BENCH_GRID=quick renders 80 capture-grid pairs instead of all 1,040; SKYLINE_QUERIES sets the
 # number of skyline queries rendered on the real SRTM DEM (about 3 s each).
 BENCH_GRID ?= full
@@ -145,6 +151,39 @@ bench-dense: build
 	  $(DENSE_EVAL) --data $(SLAM_LOOP) --reference $(SLAM_LOOP)_truth/terrain.pcd --features $$f \
 	    --vocabulary $(call VOCABULARY,$$f) --out $(WS)/bench/dense_loop_$$f; \
 	done
+
+# A long replay: data/demo_sequence looped at half speed into the SLAM (dense map on) and the
+# segmentation for SOAK_MINUTES, each node's memory sampled every minute (README, Long replay).
+SOAK_MINUTES ?= 30
+.PHONY: soak
+soak: build
+	@$(MAKE) --no-print-directory $(DEMO_DATA)
+	bash $(ROOT)/scripts/soak_replay.sh --minutes $(SOAK_MINUTES) --rate 0.5 --out $(WS)/bench/soak_replay
+
+# The unit gtests (catkin_add_gtest, test/unit/) and the libraries and tools they need, built with
+# AddressSanitizer (LeakSanitizer on) and UndefinedBehaviorSanitizer in their own workspace (.ws is
+# untouched), then each run as run_tests runs it: any failure or sanitizer report fails. The tools
+# the build runs to render test data run sanitized too. Third-party suppressions: test/sanitize/.
+SAN_WS := $(ROOT)/.ws_sanitize
+SAN_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all
+SAN_JOBS ?= 2
+SAN_GTESTS := $(shell sed -n 's/^ *catkin_add_gtest(\([A-Za-z0-9_]*\).*/\1/p' $(ROOT)/CMakeLists.txt)
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:suppressions=$(ROOT)/test/sanitize/ubsan.supp \
+  LSAN_OPTIONS=suppressions=$(ROOT)/test/sanitize/lsan.supp:print_suppressions=0
+.PHONY: sanitize
+$(SAN_WS)/.catkin_tools:
+	mkdir -p $(SAN_WS)/src
+	ln -sfn $(ROOT) $(SAN_WS)/src/$(PKG)
+	cd $(SAN_WS) && catkin init >/dev/null && \
+	  catkin config --extend-none >/dev/null 2>&1 || true
+	cd $(SAN_WS) && catkin config --cmake-args -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" >/dev/null
+	cd $(SAN_WS) && catkin build $(PKG) --no-status -j$(SAN_JOBS) --make-args cmake_check_build_system >/dev/null
+
+sanitize: deps $(SAN_WS)/.catkin_tools
+	cd $(SAN_WS) && $(SAN_ENV) nice -n 10 catkin build $(PKG) --no-deps --no-status --summarize -j$(SAN_JOBS) \
+	  --make-args $(SAN_GTESTS)
+	nice -n 10 bash $(ROOT)/scripts/run_sanitized_gtests.sh $(SAN_WS) $(PKG) $(ROOT) $(SAN_GTESTS)
 
 lint: $(WS)/.catkin_tools
 	catkin_lint --strict -W2 $(WS)/src/$(PKG)

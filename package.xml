@@ -41,6 +41,7 @@
   <depend>libpcl-all-dev</depend>
   <depend>yaml-cpp</depend>
 
+  <exec_depend>diagnostic_aggregator</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rviz</exec_depend>
 

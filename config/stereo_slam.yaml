@@ -10,8 +10,10 @@ input: rectified                  # rectified: <side>/image_rect | raw: <side>/i
 sync: exact                       # exact | approximate stamps of the pair and their camera_info
 queue_size: 10                    # synchroniser queue
 max_interval_s: 0.02              # approximate: the most the stamps of a pair may differ [s]
+max_image_px: 6000000             # larger images are refused (0: no limit) [px]
 deterministic: true               # true: every pair queued and processed in order; false: newest only, others dropped
 publish_tf: true                  # map -> odom, odom -> base_link at each tracked pair's stamp
+publish_map_tf: true              # also map -> odom (false: another localizer owns map -> odom, the SLAM is the odometry)
 tf_timeout_s: 0.2                 # wait for tf base_link -> camera at a pair's stamp [s, wall time]
 time_jump: reset                  # a pair older than the last one processed (bag loop): reset | drop
 unsynced_warning_s: 5.0           # warn when left images arrive this long without a synchronised pair [s]

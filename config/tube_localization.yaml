@@ -6,6 +6,7 @@ rock_threshold: 0.5
 sync: exact                      # exact | approximate
 queue_size: 5
 max_interval_s: 0.02
+max_image_px: 12000000           # larger images are refused; 0: no limit
 localize_every_pair: true
 min_period_s: 0.0
 publish_map_frames: true

@@ -2,10 +2,18 @@
   <!-- The pipeline on the embedded data; demo_report prints what was computed and ends the launch.
        headless:=true (make demo) runs without rviz. -->
   <arg name="headless" default="false"/>
+  <!-- Unless headless: rviz with rviz_config (another view: e.g. rviz/tube_localization.rviz; rviz:=false:
+       none, the launch still runs on), and slam_rviz:=true adds the SLAM's own view (rviz/stereo_slam.rviz
+       on the /slam_demo tf tree). -->
+  <arg name="rviz" default="true"/>
+  <arg name="rviz_config" default="$(find planetary_perception)/rviz/suite.rviz"/>
+  <arg name="slam_rviz" default="false"/>
   <arg name="dataset" default="$(find planetary_perception)/data/demo_depot"/>
   <arg name="skyline_data" default="$(find planetary_perception)/data/demo_skyline"/>
   <include file="$(find planetary_perception)/launch/pipeline.launch">
     <arg name="publish_map_frames" value="false"/>
+    <!-- The demo's SLAM runs on its own sequence, under slam_demo (below). -->
+    <arg name="slam" value="false"/>
     <!-- The skyline camera is skyline_query_publisher's (a query rendered on the synthetic
          mountain DEM, with its exact sky mask): not on the rover's tree. -->
     <arg name="skyline_camera" value="skyline_camera"/>
@@ -47,11 +55,13 @@
     <remap from="/tf_static" to="/slam_demo/tf_static"/>
     <include file="$(find planetary_perception)/launch/stereo_slam.launch"/>
     <node pkg="rosbag" type="play" name="player" args="--quiet --delay 5 --prefix /slam_demo $(arg slam_sequence)"/>
+    <node if="$(eval slam_rviz and not headless)" pkg="rviz" type="rviz" name="rviz"
+          args="-d $(find planetary_perception)/rviz/stereo_slam.rviz"/>
   </group>
   <!-- headless: the report ends the launch; with rviz, the launch runs on until Ctrl-C. -->
   <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="$(arg headless)">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>
   </node>
-  <node unless="$(arg headless)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find planetary_perception)/rviz/suite.rviz"/>
+  <node if="$(eval rviz and not headless)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(arg rviz_config)"/>
 </launch>

@@ -14,15 +14,18 @@
   <arg name="sky_mask" default="$(arg camera)/segmentation/mask_sky"/>
   <!-- The IMU (sensor_msgs/Imu with orientation), for orientation_source: imu. -->
   <arg name="imu" default="imu/data"/>
+  <!-- A <machine> of the launch that includes this one (pipeline.launch); empty: this computer. -->
+  <arg name="machine" default=""/>
   <arg name="rviz" default="false"/>
   <include if="$(arg segmentation)" file="$(find planetary_perception)/launch/segmentation.launch">
     <arg name="model" value="$(arg sky_model)"/>
     <arg name="config" value="$(find planetary_perception)/config/segmentation_sky.yaml"/>
     <arg name="image" value="$(arg image)"/>
     <arg name="ns" value="$(arg camera)/segmentation"/>
+    <arg name="machine" value="$(arg machine)"/>
   </include>
-  <node pkg="planetary_perception" type="skyline_localization" name="skyline_localization" output="screen"
-        required="true">
+  <node pkg="planetary_perception" type="skyline_localization" name="skyline_localization"
+        machine="$(arg machine)" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="dem" value="$(arg dem)"/>
     <param name="database" value="$(arg database)"/>

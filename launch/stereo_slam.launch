@@ -16,8 +16,11 @@
   <!-- false: no dense map (SLAM only); empty: the config's dense_map/enabled. -->
   <arg name="dense_map" default=""/>
   <arg name="name" default="stereo_slam"/>
+  <!-- A <machine> of the launch that includes this one (pipeline.launch); empty: this computer. -->
+  <arg name="machine" default=""/>
   <arg name="rviz" default="false"/>
-  <node pkg="planetary_perception" type="stereo_slam" name="$(arg name)" output="screen" required="true">
+  <node pkg="planetary_perception" type="stereo_slam" name="$(arg name)"
+        machine="$(arg machine)" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="slam/features/type" value="$(arg features)"/>
     <param if="$(eval vocabulary != '')" name="slam/loop/vocabulary" value="$(arg vocabulary)"/>

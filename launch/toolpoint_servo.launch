@@ -12,9 +12,12 @@
   <arg name="twist" default="toolpoint_twist"/>
   <!-- pose | twist; empty: the config's. -->
   <arg name="command_type" default=""/>
+  <!-- A <machine> of the launch that includes this one (pipeline.launch); empty: this computer. -->
+  <arg name="machine" default=""/>
   <arg name="rviz" default="false"/>
   <group ns="$(arg ns)">
-    <node pkg="planetary_perception" type="toolpoint_servo" name="toolpoint_servo" output="screen" required="true">
+    <node pkg="planetary_perception" type="toolpoint_servo" name="toolpoint_servo"
+          machine="$(arg machine)" output="screen" required="true">
       <rosparam command="load" file="$(arg config)"/>
       <rosparam if="$(eval overrides != '')" command="load" file="$(arg overrides)"/>
       <param if="$(eval command_type != '')" name="command_type" value="$(arg command_type)"/>

@@ -8,8 +8,11 @@
   <!-- Rock masks (mask_source: topics), e.g. from one segmentation node per camera. -->
   <arg name="mask_left" default="$(arg camera)/left/segmentation/mask_rock"/>
   <arg name="mask_right" default="$(arg camera)/right/segmentation/mask_rock"/>
+  <!-- A <machine> of the launch that includes this one (pipeline.launch); empty: this computer. -->
+  <arg name="machine" default=""/>
   <arg name="rviz" default="false"/>
-  <node pkg="planetary_perception" type="tube_localization" name="tube_localization" output="screen" required="true">
+  <node pkg="planetary_perception" type="tube_localization" name="tube_localization"
+        machine="$(arg machine)" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="depot_map" value="$(arg depot_map)"/>
     <param name="segmentation_model" value="$(arg model)"/>

@@ -30,6 +30,7 @@
 
 #include "planetary_perception/LocalizeSkyline.h"
 #include "planetary_perception/SkylineFix.h"
+#include "planetary_perception/ros/activity.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
@@ -196,6 +197,7 @@ class SkylineLocalizationNode {
     // Every image is counted (images that never make a set mean stamps that do not match); recent
     // masks and the latest camera_info are kept for ~localize requests that bring their own image.
     image_sub_.registerCallback(boost::function<void(const ImageConstPtr&)>([this](const ImageConstPtr&) {
+      activity_.input();
       std::lock_guard<std::mutex> lock(mutex_);
       ++images_received_, ++unsynced_images_;
     }));
@@ -338,6 +340,7 @@ class SkylineLocalizationNode {
       accepted_ += accepted ? 1 : 0;
       last_accepted_ = accepted, last_message_ = message, last_ambiguity_ = ambiguity;
       last_processing_s_ = msg.processing_time_s;
+      activity_.processed(msg.processing_time_s, accepted);
       return msg;
     };
     const auto bad_input = [&](const std::string& why) {
@@ -365,6 +368,11 @@ class SkylineLocalizationNode {
     }
 
     const cv::Mat sky_mask = sky::skyMask(*mask_image, cfg_.mask_type == "labels" ? cfg_.sky_label : -1);
+    // No sky, no skyline: an upstream fault (a failed segmentation, the wrong mask_type or sky_label).
+    if (cv::countNonZero(sky_mask) == 0)
+      return bad_input(
+          "the sky mask on " + mask_sub_.getTopic() + " has no sky pixel" +
+          (cfg_.mask_type == "labels" ? " (none equals sky_label " + std::to_string(cfg_.sky_label) + ")" : ""));
     const auto skyline = sky::delineate(*image, sky_mask, *camera, *R_levelled_optical, cfg_.delineation);
     if (!skyline)  // a mask or camera_info of another size than the image, named with both sizes
       return bad_input("the image on " + image_sub_.getTopic() + ", its sky mask on " + mask_sub_.getTopic() +
@@ -433,6 +441,11 @@ class SkylineLocalizationNode {
     else
       stat.summary(last_accepted_ ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN,
                    last_message_);
+    stat.add("state", sets_received_ == 0   ? "waiting for an image, sky mask and camera_info"
+                      : localizations_ == 0 ? "no localization yet"
+                      : last_accepted_      ? "fix accepted"
+                                            : "last fix rejected");
+    activity_.addTo(stat);  // succeeded: accepted fixes
     stat.add("images received", images_received_);
     stat.add("synchronised sets", sets_received_);
     stat.add("localizations", localizations_);
@@ -473,6 +486,7 @@ class SkylineLocalizationNode {
   std::string last_message_;
   double last_ambiguity_ = 1.0, last_processing_s_ = 0.0, last_refine_s_ = 0.0;
   long images_received_ = 0, sets_received_ = 0, unsynced_images_ = 0, localizations_ = 0, accepted_ = 0;
+  glue::Activity activity_;
 };
 
 }  // namespace

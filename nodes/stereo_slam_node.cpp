@@ -30,6 +30,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseArray.h>
@@ -52,6 +53,7 @@
 
 #include "planetary_perception/ExportDem.h"
 #include "planetary_perception/SaveMap.h"
+#include "planetary_perception/ros/activity.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
@@ -234,6 +236,7 @@ class StereoSlamNode {
   /// Queues the pair, nothing else (the worker does the rest).
   void onPair(const ImageConstPtr& l, const ImageConstPtr& r, const CameraInfoConstPtr& li,
               const CameraInfoConstPtr& ri) {
+    activity_.input();
     {
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++pairs_received_;
@@ -294,6 +297,10 @@ class StereoSlamNode {
     if (!camera)
       return R::failure("camera_info on " + left_info_.getTopic() + " and " + right_info_.getTopic() +
                         " is not a rectified stereo pair: " + camera.error());
+    for (const auto& [image, topic] :
+         {std::pair{pair.left, left_.getTopic()}, std::pair{pair.right, right_.getTopic()}})
+      if (const auto size = glue::checkImageSize(*image, cfg_.max_image_px); !size)
+        return R::failure("image on " + topic + ": " + size.error());
     auto left = glue::toMono8OrBgr8(*pair.left);
     if (!left) return R::failure("image on " + left_.getTopic() + ": " + left.error());
     auto right = glue::toMono8OrBgr8(*pair.right);
@@ -363,6 +370,7 @@ class StereoSlamNode {
   void badInput(const std::string& why, const ros::Time& stamp) {
     if (throttle_.ready(why.substr(0, why.find(':'))))
       ROS_ERROR("stereo_slam: dropping the pair at %.3f: %s (the node carries on)", stamp.toSec(), why.c_str());
+    activity_.refused();
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++bad_input_;
     last_problem_ = why;
@@ -371,6 +379,7 @@ class StereoSlamNode {
 
   void skipped(const std::string& kind, const std::string& why, const ros::Time& stamp) {
     if (throttle_.ready(kind)) ROS_WARN("stereo_slam: skipping the pair at %.3f: %s", stamp.toSec(), why.c_str());
+    activity_.refused();
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++skipped_;
     last_problem_ = why;
@@ -479,6 +488,7 @@ class StereoSlamNode {
     last_state_ = r.state;
     last_result_ = r;
     last_node_s_ = (ros::WallTime::now() - start).toSec();
+    activity_.processed(last_node_s_, tracking);  // succeeded: pairs tracked
     total_slam_s_ += r.seconds;
     keyframes_ = slam_->map().keyframeCount();
     map_points_ = slam_->map().pointCount();
@@ -517,10 +527,12 @@ class StereoSlamNode {
         T_cam_base_at_.erase(T_cam_base_at_.begin());
 
     if (cfg_.publish_tf) {
-      const pp::Pose T_map_odom = T_map_base * T_odom_base_->inverse();
-      broadcaster_.sendTransform(
-          {glue::toTransformStamped(T_map_odom, cfg_.map_frame, cfg_.odom_frame, header.stamp),
-           glue::toTransformStamped(*T_odom_base_, cfg_.odom_frame, cfg_.base_frame, header.stamp)});
+      std::vector<geometry_msgs::TransformStamped> transforms{
+          glue::toTransformStamped(*T_odom_base_, cfg_.odom_frame, cfg_.base_frame, header.stamp)};
+      if (cfg_.publish_map_tf)
+        transforms.push_back(glue::toTransformStamped(T_map_base * T_odom_base_->inverse(), cfg_.map_frame,
+                                                      cfg_.odom_frame, header.stamp));
+      broadcaster_.sendTransform(transforms);
     }
     nav_msgs::Odometry odometry;
     odometry.header = header;
@@ -908,6 +920,7 @@ class StereoSlamNode {
     else
       stat.summary(DiagnosticStatus::OK, "tracking " + std::to_string(last_result_.tracked) + " map points");
     stat.add("tracking state", state);
+    activity_.addTo(stat);  // inputs: synchronised pairs
     stat.add("inliers (tracked map points)", last_result_.tracked);
     stat.add("features (left)", last_result_.features);
     stat.add("stereo matches", last_result_.stereo_matches);
@@ -986,6 +999,7 @@ class StereoSlamNode {
   ss::TrackingState last_state_ = ss::TrackingState::kNotInitialized;
   ss::FrameResult last_result_;
   double last_node_s_ = 0, total_slam_s_ = 0;
+  glue::Activity activity_;
   int keyframes_ = 0, map_points_ = 0, loops_ = 0;
   int dense_keyframes_ = 0;
   long dense_failures_ = 0;

@@ -8,6 +8,7 @@
 // context image (cropped about the ROI and the predicted view), fed to the ServoController, and its
 // camera move sent as a command; the first registration's prior comes from tf and the distances.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -27,6 +28,7 @@
 #include "planetary_perception/Registration2D.h"
 #include "planetary_perception/ServoError.h"
 #include "planetary_perception/ServoToTargetAction.h"
+#include "planetary_perception/ros/activity.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
@@ -133,6 +135,7 @@ class ToolpointServoNode {
     std::lock_guard<std::mutex> lock(mutex_);
     image_ = m;
     ++images_;
+    activity_.input();
   }
   void onInfo(const sensor_msgs::CameraInfoConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -298,8 +301,12 @@ class ToolpointServoNode {
                               cfg_.reference_margin, run->context.cols, run->context.rows);
         if (!crop) return stop(crop.error());
         const cv::Rect rect(crop->x, crop->y, crop->width, crop->height);
+        const auto registration_start = std::chrono::steady_clock::now();
         const tp::Registration registration = tp::toFullReference(
             registrar_->registerImages(*image, run->context(rect), tp::toCropPrior(prior, *crop)), *crop);
+        activity_.processed(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - registration_start).count(),
+            registration.ok());
         const tp::ServoStep step = controller.update(registration);
 
         std_msgs::Header header = image_msg->header;
@@ -470,6 +477,8 @@ class ToolpointServoNode {
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK,
                    last_message_.empty() ? "waiting for a goal" : "idle; last goal: " + last_message_);
+    stat.add("state", server_.isActive() ? "servoing: " + last_state_ : std::string("waiting for a goal"));
+    activity_.addTo(stat);  // inputs: toolpoint images; processing: registrations
     stat.add("images received", images_);
     stat.add("registrations", registrations_);
     stat.add("goals succeeded", succeeded_);
@@ -497,6 +506,7 @@ class ToolpointServoNode {
   sensor_msgs::CameraInfoConstPtr info_;
   long images_ = 0, registrations_ = 0, succeeded_ = 0, failed_ = 0;
   std::string last_message_, last_state_;
+  glue::Activity activity_;
 };
 
 }  // namespace

@@ -27,6 +27,7 @@
 #include "planetary_perception/LocalizeTube.h"
 #include "planetary_perception/TubeLocalization.h"
 #include "planetary_perception/common/frames.h"
+#include "planetary_perception/ros/activity.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
 #include "planetary_perception/ros/tf_lookup.h"
@@ -173,6 +174,7 @@ class TubeLocalizationNode {
   }
 
   void onPair(const Pair& pair) {
+    activity_.input();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = pair;
@@ -230,6 +232,7 @@ class TubeLocalizationNode {
       std::lock_guard<std::mutex> lock(mutex_);
       last_status_ = status, last_message_ = why;
       ++failures_;
+      activity_.processed(msg.processing_time_s, false);
       return msg;
     };
     if (pair.left->header.frame_id.empty()) return fail(msg.BAD_INPUT, "the left image has no frame_id");
@@ -238,9 +241,11 @@ class TubeLocalizationNode {
     if (!camera) return fail(msg.BAD_INPUT, "camera_info on " + left_info_.getTopic() + ": " + camera.error());
     tl::StereoObservation obs;
     for (auto [in, out] : {std::pair{&pair.left, &obs.left}, std::pair{&pair.right, &obs.right}}) {
+      const std::string topic = (in == &pair.left ? left_ : right_).getTopic();
+      if (const auto size = glue::checkImageSize(**in, cfg_.max_image_px); !size)
+        return fail(msg.BAD_INPUT, "image on " + topic + ": " + size.error());
       auto image = glue::toMono8OrBgr8(**in);
-      if (!image)
-        return fail(msg.BAD_INPUT, "image on " + (in == &pair.left ? left_ : right_).getTopic() + ": " + image.error());
+      if (!image) return fail(msg.BAD_INPUT, "image on " + topic + ": " + image.error());
       *out = *image;
     }
     if (segmenter_) {
@@ -253,12 +258,23 @@ class TubeLocalizationNode {
       for (auto [in, out] :
            {std::pair{&pair.mask_left, &obs.mask_left}, std::pair{&pair.mask_right, &obs.mask_right}}) {
         auto mask = glue::toCvImage(**in, enc::MONO8);
-        if (!mask) return fail(msg.BAD_INPUT, "rock mask: " + mask.error());
+        if (!mask)
+          return fail(msg.BAD_INPUT, "rock mask on " + (in == &pair.mask_left ? mask_left_ : mask_right_).getTopic() +
+                                         ": " + mask.error());
         *out = *mask;
       }
     }
 
     if (const std::string p = localizer_->problemWith(*camera, obs); !p.empty()) return fail(msg.BAD_INPUT, p);
+    // Without a rock pixel there is nothing to detect features on: say so, not "0 circular matches".
+    for (const bool left : {true, false}) {
+      const cv::Mat& mask = left ? obs.mask_left : obs.mask_right;
+      if (mask.empty() || cv::countNonZero(mask) > 0) continue;
+      const std::string source = segmenter_ ? "the segmentation of " + (left ? left_ : right_).getTopic()
+                                            : (left ? mask_left_ : mask_right_).getTopic();
+      return fail(msg.TOO_FEW_MATCHES,
+                  "the rock mask from " + source + " has no rock pixel: no features to localize from");
+    }
 
     // The prior: where tf says the Fetch camera is (our own last estimate, odometry or a guess).
     std::optional<pp::Pose> prior;
@@ -313,6 +329,7 @@ class TubeLocalizationNode {
     std::lock_guard<std::mutex> lock(mutex_);
     last_status_ = msg.status, last_message_ = msg.message;
     ++successes_;
+    activity_.processed(msg.processing_time_s, true);
     return msg;
   }
 
@@ -389,6 +406,10 @@ class TubeLocalizationNode {
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, last_message_);
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_message_);
+    stat.add("state", pairs_received_ == 0                                              ? "waiting for a pair"
+                      : last_status_ == planetary_perception::TubeLocalization::SUCCESS ? "localized"
+                                                                                        : "last localization failed");
+    activity_.addTo(stat);
     stat.add("pairs received", pairs_received_);
     stat.add("localizations", successes_);
     stat.add("failures", failures_);
@@ -424,6 +445,7 @@ class TubeLocalizationNode {
   std::uint8_t last_status_ = planetary_perception::TubeLocalization::SUCCESS;
   std::string last_message_;
   long pairs_received_ = 0, successes_ = 0, failures_ = 0, unpaired_left_ = 0;
+  glue::Activity activity_;  ///< its own lock: also counted by the service
 };
 
 }  // namespace

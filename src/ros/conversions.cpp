@@ -157,6 +157,15 @@ Result<cv::Mat> toMono8OrBgr8(const sensor_msgs::Image& msg) {
   return toCvImage(msg, e == enc::MONO8 ? enc::MONO8 : enc::BGR8);
 }
 
+Status checkImageSize(const sensor_msgs::Image& msg, std::int64_t max_image_px) {
+  const std::int64_t pixels = static_cast<std::int64_t>(msg.width) * msg.height;
+  if (max_image_px > 0 && pixels > max_image_px)
+    return Status::failure("image is " + std::to_string(msg.width) + "x" + std::to_string(msg.height) + " (" +
+                           std::to_string(pixels) + " px), more than max_image_px (" + std::to_string(max_image_px) +
+                           ")");
+  return okStatus();
+}
+
 sensor_msgs::Image toImageMsg(const cv::Mat& image, const std::string& encoding, const std_msgs::Header& header) {
   sensor_msgs::Image msg;
   cv_bridge::CvImage(header, encoding, image).toImageMsg(msg);

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <unordered_map>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -58,18 +60,23 @@ namespace {
 /// points within eps of one. Neighbours are found through a grid of eps-sized cells.
 std::vector<bool> dbscanKeep(const std::vector<cv::Point>& pts, double eps, int min_points) {
   const double cell = eps;
-  auto key = [&](double x, double y) {
-    return (static_cast<long long>(std::floor(x / cell)) << 32) ^
-           static_cast<long long>(std::floor(y / cell) + (1 << 30));
+  auto cellOf = [&](int x, int y) {
+    return std::make_pair(static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)));
   };
-  std::unordered_map<long long, std::vector<int>> grid;
-  for (int i = 0; i < static_cast<int>(pts.size()); ++i) grid[key(pts[i].x, pts[i].y)].push_back(i);
+  // Unsigned: a neighbour cell's index is -1 at the image's edge (shifting a negative is undefined).
+  auto key = [](long long cx, long long cy) {
+    return (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint64_t>(cy + (1 << 30));
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
+    const auto [cx, cy] = cellOf(pts[i].x, pts[i].y);
+    grid[key(cx, cy)].push_back(i);
+  }
   auto neighbours = [&](int i, auto&& visit) {
-    const long long cx = static_cast<long long>(std::floor(pts[i].x / cell)),
-                    cy = static_cast<long long>(std::floor(pts[i].y / cell));
+    const auto [cx, cy] = cellOf(pts[i].x, pts[i].y);
     for (long long dx = -1; dx <= 1; ++dx)
       for (long long dy = -1; dy <= 1; ++dy) {
-        const auto it = grid.find(((cx + dx) << 32) ^ (cy + dy + (1 << 30)));
+        const auto it = grid.find(key(cx + dx, cy + dy));
         if (it == grid.end()) continue;
         for (int j : it->second)
           if (std::hypot(pts[i].x - pts[j].x, pts[i].y - pts[j].y) <= eps) visit(j);

@@ -60,6 +60,12 @@ class Fft {
     if (!plan) plan.reset(new Fft(size));
     return *plan;
   }
+  Fft(const Fft&) = delete;
+  Fft& operator=(const Fft&) = delete;
+  ~Fft() {
+    fftwf_destroy_plan(forward_);
+    fftwf_destroy_plan(inverse_);
+  }
   void forward(FftBuffer& in, FftBuffer& out) const { fftwf_execute_dft(forward_, in.data(), out.data()); }
   /// Unnormalised: the result is N times the inverse.
   void inverse(FftBuffer& in, FftBuffer& out) const { fftwf_execute_dft(inverse_, in.data(), out.data()); }

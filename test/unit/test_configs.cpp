@@ -243,8 +243,10 @@ TEST(ShippedConfigs, StereoSlamFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(sync);
   PP_EXPECT_DEFAULT(queue_size);
   PP_EXPECT_DEFAULT(max_interval_s);
+  PP_EXPECT_DEFAULT(max_image_px);
   PP_EXPECT_DEFAULT(deterministic);
   PP_EXPECT_DEFAULT(publish_tf);
+  PP_EXPECT_DEFAULT(publish_map_tf);
   PP_EXPECT_DEFAULT(tf_timeout_s);
   PP_EXPECT_DEFAULT(time_jump);
   PP_EXPECT_DEFAULT(unsynced_warning_s);

@@ -3,6 +3,7 @@
 // naming what is wrong; the caller logs it with the topic and drops the message.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <geometry_msgs/Pose.h>
@@ -62,6 +63,10 @@ Result<cv::Mat> toCvImage(const sensor_msgs::Image& msg, const std::string& enco
 /// A camera image as the perception nodes take it: mono8 stays mono8, bgr8 / rgb8 / bgra8 / rgba8
 /// become bgr8; any other encoding (e.g. mono16, bayer) fails naming it and the ones accepted.
 Result<cv::Mat> toMono8OrBgr8(const sensor_msgs::Image& msg);
+/// Fails when the image has more than max_image_px pixels (0: no limit), naming its size and the
+/// limit: a node's max_image_px parameter refuses a huge image at once, before it exhausts the
+/// node's memory or time.
+Status checkImageSize(const sensor_msgs::Image& msg, std::int64_t max_image_px);
 sensor_msgs::Image toImageMsg(const cv::Mat& image, const std::string& encoding, const std_msgs::Header& header);
 
 // ---- point clouds ------------------------------------------------------------------------------

@@ -23,11 +23,15 @@ struct StereoSlamNodeConfig {
   std::string sync = "exact";    ///< exact or approximate stamps of the pair
   int queue_size = 10;           ///< synchroniser queue
   double max_interval_s = 0.02;  ///< approximate sync: the most the stamps of a pair may differ
+  int max_image_px = 6000000;    ///< larger images are refused (dense disparity at 12 MP: 25 s, 3 GB); 0: any
   /// true: every synchronised pair is queued and processed in order by the worker thread, none is
   /// dropped (a replay gives the same output every time); false: only the newest pending pair is
   /// kept (real time), the ones it replaces are counted as dropped.
   bool deterministic = true;
-  bool publish_tf = true;                ///< map -> odom and odom -> base_link at each tracked pair's stamp
+  bool publish_tf = true;  ///< map -> odom and odom -> base_link at each tracked pair's stamp
+  /// false: only odom -> base_link, when another localizer (tube_localization against the depot map)
+  /// owns map -> odom and the SLAM serves as the rover's odometry (REP 105: one parent per frame).
+  bool publish_map_tf = true;
   double tf_timeout_s = 0.2;             ///< wait for tf base_link -> camera at a pair's stamp (wall time)
   std::string time_jump = "reset";       ///< a pair older than the last one processed (a bag loop): reset | drop
   double unsynced_warning_s = 5.0;       ///< warn when left images arrive this long without a synchronised pair
@@ -53,8 +57,10 @@ struct StereoSlamNodeConfig {
     r.read("sync", c.sync, oneOf({"exact", "approximate"}));
     r.read("queue_size", c.queue_size, inRange(1, 1000));
     r.read("max_interval_s", c.max_interval_s, nonNegative<double>());
+    r.read("max_image_px", c.max_image_px, nonNegative<int>());
     r.read("deterministic", c.deterministic);
     r.read("publish_tf", c.publish_tf);
+    r.read("publish_map_tf", c.publish_map_tf);
     r.read("tf_timeout_s", c.tf_timeout_s, inRange(0.0, 10.0));
     r.read("time_jump", c.time_jump, oneOf({"reset", "drop"}));
     r.read("unsynced_warning_s", c.unsynced_warning_s, positive<double>());

@@ -17,6 +17,7 @@ struct TubeLocalizationConfig {
   std::string sync = "exact";          ///< exact or approximate stamps of the pair (and masks)
   int queue_size = 5;                  ///< synchroniser queue
   double max_interval_s = 0.02;        ///< approximate sync: the most the stamps may differ
+  int max_image_px = 12000000;         ///< larger images are refused (SIFT on 50 MP: minutes, GBs); 0: any
   bool localize_every_pair = true;     ///< false: only on the ~localize service
   double min_period_s = 0.0;           ///< pairs sooner than this after a localization are skipped
   bool publish_map_frames = true;      ///< static tf map -> m2020_camera_<k>, map -> tube_<id>
@@ -39,6 +40,7 @@ struct TubeLocalizationConfig {
     r.read("sync", c.sync, oneOf({"exact", "approximate"}));
     r.read("queue_size", c.queue_size, inRange(1, 1000));
     r.read("max_interval_s", c.max_interval_s, nonNegative<double>());
+    r.read("max_image_px", c.max_image_px, nonNegative<int>());
     r.read("localize_every_pair", c.localize_every_pair);
     r.read("min_period_s", c.min_period_s, nonNegative<double>());
     r.read("publish_map_frames", c.publish_map_frames);

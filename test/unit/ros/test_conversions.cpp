@@ -128,6 +128,15 @@ TEST(Conversions, CameraImagesBecomeMono8OrBgr8) {
   EXPECT_NE(deep.error().find("encoding 'mono16' is not supported (mono8, bgr8"), std::string::npos) << deep.error();
 }
 
+TEST(Conversions, ImagesOverTheSizeLimitFailNamingBoth) {
+  const sensor_msgs::Image msg = toImageMsg(cv::Mat::zeros(30, 40, CV_8UC1), "mono8", {});
+  EXPECT_TRUE(checkImageSize(msg, 1200).ok());
+  EXPECT_TRUE(checkImageSize(msg, 0).ok());  // no limit
+  const auto r = checkImageSize(msg, 1199);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("40x30 (1200 px), more than max_image_px (1199)"), std::string::npos) << r.error();
+}
+
 TEST(Conversions, PointCloudRoundTrip) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (int i = 0; i < 5; ++i) {
