@@ -167,7 +167,8 @@ soak: build
 SAN_WS := $(ROOT)/.ws_sanitize
 SAN_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all
 SAN_JOBS ?= 2
-SAN_GTESTS := $(shell sed -n 's/^ *catkin_add_gtest(\([A-Za-z0-9_]*\).*/\1/p' $(ROOT)/CMakeLists.txt)
+# Braces: make counts the delimiter of the call, and the sed script holds an unmatched '('.
+SAN_GTESTS := ${shell sed -n 's/^ *catkin_add_gtest(\([A-Za-z0-9_]*\).*/\1/p' $(ROOT)/CMakeLists.txt}
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:suppressions=$(ROOT)/test/sanitize/ubsan.supp \
   LSAN_OPTIONS=suppressions=$(ROOT)/test/sanitize/lsan.supp:print_suppressions=0
 .PHONY: sanitize

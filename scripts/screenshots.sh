@@ -11,10 +11,10 @@
 #
 # Environment: SCREENSHOTS_PORT (ROS master port, default 11433, away from the default 11311 of
 # tests), SCREENSHOTS_SETTLE_S (seconds each later view gets for its data once rviz is started,
-# default 12, plus 8 s for the skyline's images: one localization every 5 s), SCREENSHOTS_WIDTH (PNG
-# width, default 1280), SCREENSHOTS_LAUNCH (the launch file, default the package's demo.launch),
-# SCREENSHOTS_TRIES (runs of the demo before giving up, default 2), SCREENSHOTS_KEEP (set: keep
-# the temporary folder with the logs and screen dumps).
+# default 12, plus 28 s for the skyline's images: a localization every 5 s, which takes up to 30 s
+# when the CPU is short), SCREENSHOTS_WIDTH (PNG width, default 1280), SCREENSHOTS_LAUNCH (the launch
+# file, default the package's demo.launch), SCREENSHOTS_TRIES (runs of the demo before giving up,
+# default 2), SCREENSHOTS_KEEP (set: keep the temporary folder with the logs and screen dumps).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mkdir -p "${1:-$root/docs}" && cd "${1:-$root/docs}" && pwd)
@@ -172,10 +172,10 @@ sleep 2
 shot toolpoint_servo c
 
 # The others in turn (together they would share the two cores: slower); the skyline's images come
-# every 5 s at most.
+# with each localization.
 for view in suite depot_publisher rover_frames segmentation tube_localization skyline_localization; do
   start_rviz "$view" a 5 2
-  case $view in suite | skyline_localization) sleep $((settle_s + 8)) ;; *) sleep "$settle_s" ;; esac
+  case $view in suite | skyline_localization) sleep $((settle_s + 28)) ;; *) sleep "$settle_s" ;; esac
   shot "$view" a
 done
 cp "$tmp"/rviz_*.png "$out/"
