@@ -429,6 +429,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/ros/test_activity.cpp
     test/unit/ros/test_conversions.cpp
     test/unit/ros/test_param_loader.cpp
+    test/unit/ros/test_tf_listener.cpp
   )
   target_link_libraries(test_ros_glue ${PROJECT_NAME}_ros gtest_main)
 
@@ -590,7 +591,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node
     ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
 
-  # replay.launch (the SLAM sequence twice, looped) and record.launch as users run them.
+  # replay.launch (the SLAM sequence, then the test plays it again) and record.launch as users run them.
   set(PP_TEST_RECORD ${CMAKE_BINARY_DIR}/test_data/replay_record)
   file(MAKE_DIRECTORY ${PP_TEST_RECORD})
   add_executable(test_replay EXCLUDE_FROM_ALL test/ros/test_replay.cpp)

@@ -52,7 +52,7 @@ $(DEMO_DATA) &:
 # roslaunch exits 0 whatever its nodes did: demo_report's last line says whether the demo worked.
 demo: build
 	@$(MAKE) --no-print-directory $(DEMO_DATA)
-	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true 2>&1 | tee $(WS)/demo.log
+	$(SETUP) && roslaunch $(PKG) demo.launch headless:=true output_dir:=$(WS)/demo_output 2>&1 | tee $(WS)/demo.log
 	@grep -q '^demo: OK' $(WS)/demo.log || { echo "make demo: the demo did not complete (see above)"; exit 1; }
 
 # The demo under Xvfb with rviz: the suite's view and each node's, as docs/rviz_<view>.png (README, Screenshots).
@@ -167,6 +167,8 @@ soak: build
 SAN_WS := $(ROOT)/.ws_sanitize
 SAN_FLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all
 SAN_JOBS ?= 2
+# A prefix for the build command on a shared machine, e.g. SAN_BUILD_WRAP="flock /tmp/build.lock".
+SAN_BUILD_WRAP ?=
 # Braces: make counts the delimiter of the call, and the sed script holds an unmatched '('.
 SAN_GTESTS := ${shell sed -n 's/^ *catkin_add_gtest(\([A-Za-z0-9_]*\).*/\1/p' $(ROOT)/CMakeLists.txt}
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:suppressions=$(ROOT)/test/sanitize/ubsan.supp \
@@ -182,7 +184,7 @@ $(SAN_WS)/.catkin_tools:
 	cd $(SAN_WS) && catkin build $(PKG) --no-status -j$(SAN_JOBS) --make-args cmake_check_build_system >/dev/null
 
 sanitize: deps $(SAN_WS)/.catkin_tools
-	cd $(SAN_WS) && $(SAN_ENV) nice -n 10 catkin build $(PKG) --no-deps --no-status --summarize -j$(SAN_JOBS) \
+	cd $(SAN_WS) && $(SAN_ENV) $(SAN_BUILD_WRAP) nice -n 10 catkin build $(PKG) --no-deps --no-status --summarize -j$(SAN_JOBS) \
 	  --make-args $(SAN_GTESTS)
 	nice -n 10 bash $(ROOT)/scripts/run_sanitized_gtests.sh $(SAN_WS) $(PKG) $(ROOT) $(SAN_GTESTS)
 

@@ -53,4 +53,8 @@ slam_topics:
   - odometry: slam_demo/stereo_slam/odometry
     ground_truth: slam_demo/ground_truth/base_pose
     dense_points: slam_demo/stereo_slam/dense_points
+    node: slam_demo/stereo_slam
     timeout_s: 180.0
+# Where the SLAM's map files are written (empty: not written); demo.launch sets it from its
+# output_dir arg (make demo: .ws/demo_output).
+output_dir: ''

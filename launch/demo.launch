@@ -8,6 +8,8 @@
   <arg name="rviz" default="true"/>
   <arg name="rviz_config" default="$(find planetary_perception)/rviz/suite.rviz"/>
   <arg name="slam_rviz" default="false"/>
+  <!-- demo_report writes the SLAM's map files (keyframes, dense map, DEM, hillshade) here. -->
+  <arg name="output_dir" default="/tmp/planetary_perception_demo"/>
   <arg name="dataset" default="$(find planetary_perception)/data/demo_depot"/>
   <arg name="skyline_data" default="$(find planetary_perception)/data/demo_skyline"/>
   <include file="$(find planetary_perception)/launch/pipeline.launch">
@@ -61,6 +63,7 @@
   <!-- headless: the report ends the launch; with rviz, the launch runs on until Ctrl-C. -->
   <node pkg="planetary_perception" type="demo_report" name="demo_report" output="screen" required="$(arg headless)">
     <rosparam command="load" file="$(find planetary_perception)/config/demo_report.yaml"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
   </node>
   <node if="$(eval rviz and not headless)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(arg rviz_config)"/>

@@ -16,12 +16,15 @@
 #include <pcl_conversions/pcl_conversions.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <ros/service.h>
 #include <ros/topic.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "planetary_perception/ExportDem.h"
+#include "planetary_perception/SaveMap.h"
 #include "planetary_perception/ServoToTargetAction.h"
 #include "planetary_perception/SkylineFix.h"
 #include "planetary_perception/TubeLocalization.h"
@@ -116,6 +119,47 @@ bool reportServo(const pp::DemoReportConfig::ServoGoal& cfg, ros::NodeHandle& nh
       cfg.ground_truth.c_str(), 1e3 * t->centre_m, t->corner_px, 100 * t->scale_error, t->rotation_rad * 180 / M_PI,
       t->distance_m, result->roi.x_offset, result->roi.y_offset, result->roi.width, result->roi.height);
   return result->success;
+}
+
+/// Calls one of a SLAM node's save services and prints what it wrote; false when it failed.
+template <class Service>
+bool callSave(const std::string& name, Service& srv, double timeout_s) {
+  if (!ros::service::waitForService(name, ros::Duration(timeout_s))) {
+    std::printf("  %s: MISSING (no service within %.0f s)\n", name.c_str(), timeout_s);
+    return false;
+  }
+  if (!ros::service::call(name, srv) || !srv.response.success) {
+    std::printf("  %s: FAILED: %s\n", name.c_str(), srv.response.message.c_str());
+    return false;
+  }
+  return true;
+}
+
+/// Writes a SLAM's keyframe map and, when it has one, its dense map (OctoMap, PLY, DEM and
+/// hillshade) into output_dir/<node's name>/ through the node's services, and prints the paths.
+bool saveSlamMaps(const pp::DemoReportConfig::SlamTopic& cfg, const std::string& output_dir, ros::NodeHandle& nh,
+                  double timeout_s) {
+  if (cfg.node.empty() || output_dir.empty()) return true;
+  const std::string node = nh.resolveName(cfg.node);
+  const std::string folder = output_dir + "/" + node.substr(node.find_last_of('/') + 1);
+  std::printf("%s: map files written:\n", node.c_str());
+  planetary_perception::SaveMap map;
+  map.request.path = folder + "/slam_map";
+  if (!callSave(node + "/save", map, timeout_s)) return false;
+  std::printf("  keyframes, trajectories and map points: %s\n", map.response.path.c_str());
+  if (cfg.dense_points.empty()) return true;
+  for (const char* extension : {".ot", ".ply"}) {
+    planetary_perception::SaveMap dense;
+    dense.request.path = folder + "/dense_map" + extension;
+    if (!callSave(node + "/save_dense_map", dense, timeout_s)) return false;
+    std::printf("  dense map (%s): %s\n", extension + 1, dense.response.path.c_str());
+  }
+  planetary_perception::ExportDem dem;
+  dem.request.directory = folder + "/dem";
+  if (!callSave(node + "/export_dem", dem, timeout_s)) return false;
+  std::printf("  DEM (%u cells with data): %s\n  hillshade: %s\n", dem.response.cells_with_data,
+              dem.response.dem_path.c_str(), dem.response.hillshade_path.c_str());
+  return true;
 }
 
 /// A SLAM's odometry and the ground truth of the sequence it runs on, collected from the start
@@ -363,8 +407,10 @@ int main(int argc, char** argv) {
           g.x(), g.y(), true_heading * 180.0 / M_PI, std::hypot(p.x - g.x(), p.y - g.y()), sigma_m, heading_error_deg,
           sigma_deg, fix->skyline_range_m);
     }
-    for (auto& slam : slams)
-      if (!slam->report(nh)) ++missing;
+    for (std::size_t i = 0; i < slams.size(); ++i) {
+      if (!slams[i]->report(nh)) ++missing;
+      if (!saveSlamMaps(cfg.slam_topics[i], cfg.output_dir, nh, cfg.timeout_s)) ++missing;
+    }
     for (const auto& servo : cfg.servo_goals)
       if (!reportServo(servo, nh, buffer, cfg.timeout_s)) ++missing;
     std::printf("\n");

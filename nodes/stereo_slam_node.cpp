@@ -47,7 +47,6 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
-#include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 #include <opencv2/imgproc.hpp>
 
@@ -141,6 +140,7 @@ class Throttle {
 class StereoSlamNode {
  public:
   StereoSlamNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), it_(nh), tf_(ros::Duration(30)), listener_(tf_) {
+    listener_.subscribe(nh);
     cfg_ = glue::loadConfig<ss::StereoSlamNodeConfig>(pnh);
     // The vocabulary is read when the map starts (at the first pair): a bad file must stop the
     // node now, naming the parameter.
@@ -961,7 +961,7 @@ class StereoSlamNode {
   ros::Publisher dense_points_pub_, octomap_points_pub_, octomap_markers_pub_, dem_pub_, hillshade_pub_;
   ros::ServiceServer reset_service_, save_service_, save_dense_service_, export_dem_service_, clear_dense_service_;
   tf2_ros::Buffer tf_;
-  tf2_ros::TransformListener listener_;
+  glue::ReplayTfListener listener_;  // a replayed bag's first transforms survive the jump back
   tf2_ros::TransformBroadcaster broadcaster_;
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;

@@ -17,7 +17,8 @@ rm -rf "$results" "$reports" "$logs"
 mkdir -p "$results" "$reports" "$logs"
 
 # Third-party suppressions are in test/sanitize/ (each says why); a suppressed leak is not printed.
-export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1:log_path=$reports/asan:${PP_ASAN_OPTIONS:-}"
+# PP_ASAN_OPTIONS adds options, e.g. detect_stack_use_after_return=1 (clean, but it doubles the time).
+export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1:log_path=$reports/asan:${PP_ASAN_OPTIONS:-}"
 export LSAN_OPTIONS="suppressions=$src/test/sanitize/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$src/test/sanitize/ubsan.supp"
 set +u

@@ -1,10 +1,13 @@
 // replay.launch and record.launch as a user runs them: a synthetic stereo bag played (rosbag play
-// --clock, use_sim_time) into the pipeline's SLAM and segmentation. Every pair is tracked, and a
-// twin SLAM node taking the same replay gives exactly the same odometry: in deterministic mode the
-// output depends on the input alone, not on the timing of two processes sharing the CPU. The
-// segmentation labels the bag's images, /diagnostics_agg groups the nodes' statuses with their
-// input rates, and the bag record.launch wrote holds the inputs and the odometry published.
+// --clock, use_sim_time) into the pipeline's SLAM and segmentation. Every pair is tracked; a second
+// replay of the bag (the test's own rosbag play, into the same nodes, which reset their map at the
+// jump back in time) gives the first replay's odometry bit for bit; and a twin SLAM node taking both
+// replays gives it again: in deterministic mode the output depends on the input alone, not on the
+// timing of processes sharing the CPU. The segmentation labels the bag's images, /diagnostics_agg
+// groups the nodes' statuses with their input rates, and the bag record.launch wrote holds the
+// inputs and the odometry.
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <mutex>
@@ -23,19 +26,13 @@
 #include <xmlrpcpp/XmlRpcClient.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include "spin_until.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-bool spinUntil(const std::function<bool()>& done, double timeout_s) {
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (ros::ok() && !done() && ros::WallTime::now() < until) {
-    ros::spinOnce();
-    ros::WallDuration(0.01).sleep();
-  }
-  ros::spinOnce();
-  return done();
-}
+using planetary_perception::testing::spinUntil;
 
 std::string param(const std::string& name) {
   std::string value;
@@ -68,7 +65,7 @@ bool shutdownNode(const std::string& name) {
 
 }  // namespace
 
-TEST(Replay, TwoPassesOfTheBagGiveTheSameOdometryAndTheRecordHoldsIt) {
+TEST(Replay, TwoReplaysAndATwinGiveTheSameOdometryAndTheRecordHoldsIt) {
   ros::NodeHandle nh;
   const auto test_start = fs::file_time_type::clock::now();
   const std::string bag_path = param("bag");
@@ -100,36 +97,54 @@ TEST(Replay, TwoPassesOfTheBagGiveTheSameOdometryAndTheRecordHoldsIt) {
     aggregated = m->status;
   });
 
-  // The replay at real time (about 8 s) plus the processing: every pair tracked by both.
-  ASSERT_TRUE(spinUntil(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex);
-        return odometry.size() >= pairs && twin.size() >= pairs;
-      },
-      200.0))
-      << odometry.size() << " and " << twin.size() << " odometry messages (pipeline, twin) of the bag's " << pairs
-      << " pairs";
-  std::vector<nav_msgs::Odometry> first, second;
+  // The first replay at real time (about 8 s) plus the processing: every pair tracked by both nodes.
+  const auto tracked = [&](std::size_t n) {
+    return spinUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          return odometry.size() >= n && twin.size() >= n;
+        },
+        200.0);
+  };
+  ASSERT_TRUE(tracked(pairs)) << odometry.size() << " and " << twin.size()
+                              << " odometry messages (pipeline, twin) of the bag's " << pairs << " pairs";
+  // The second replay, as a user would start it, once the first is over (with a delay, as
+  // replay.launch plays: the nodes connect to the new player before it starts).
+  ros::WallDuration(1.0).sleep();
+  const std::string play = "rosbag play --clock --quiet --delay 3 '" + bag_path + "' >/dev/null 2>&1";
+  const int played = std::system(play.c_str());
+  ASSERT_EQ(played, 0) << play;
+  ASSERT_TRUE(tracked(2 * pairs)) << odometry.size() << " and " << twin.size()
+                                  << " odometry messages (pipeline, twin) after the second replay of " << pairs
+                                  << " pairs";
+  std::vector<nav_msgs::Odometry> pipeline, other;
   {
     std::lock_guard<std::mutex> lock(mutex);
-    first = odometry, second = twin;
+    pipeline.assign(odometry.begin(), odometry.begin() + 2 * pairs);
+    other.assign(twin.begin(), twin.begin() + 2 * pairs);
   }
-  ASSERT_EQ(first.size(), pairs);
-  ASSERT_EQ(second.size(), pairs);
-  for (std::size_t i = 0; i < pairs; ++i) {
-    const auto& a = first[i];
-    const auto& b = second[i];
-    SCOPED_TRACE("pair " + std::to_string(i) + " at " + std::to_string(a.header.stamp.toSec()));
+  const std::vector<nav_msgs::Odometry> first(pipeline.begin(), pipeline.begin() + pairs);
+  // Bit for bit: the same input, processed in the same order from an empty map.
+  const auto expectSame = [&](const nav_msgs::Odometry& a, const nav_msgs::Odometry& b, const std::string& what) {
+    SCOPED_TRACE(what + " at " + std::to_string(a.header.stamp.toSec()));
     ASSERT_EQ(a.header.stamp, b.header.stamp);
-    // Bit for bit: the same input, processed in the same order from an empty map.
     EXPECT_EQ(a.pose.pose.position.x, b.pose.pose.position.x);
     EXPECT_EQ(a.pose.pose.position.y, b.pose.pose.position.y);
     EXPECT_EQ(a.pose.pose.position.z, b.pose.pose.position.z);
     EXPECT_EQ(a.pose.pose.orientation.w, b.pose.pose.orientation.w);
+    EXPECT_EQ(a.pose.pose.orientation.x, b.pose.pose.orientation.x);
+    EXPECT_EQ(a.pose.pose.orientation.y, b.pose.pose.orientation.y);
     EXPECT_EQ(a.pose.pose.orientation.z, b.pose.pose.orientation.z);
-    EXPECT_EQ(a.header.frame_id, "map");
-    EXPECT_EQ(b.header.frame_id, "twin_map");
+  };
+  for (std::size_t i = 0; i < pairs; ++i) {
+    expectSame(first[i], pipeline[pairs + i], "pair " + std::to_string(i) + " of the second replay");
+    EXPECT_EQ(first[i].header.frame_id, "map");
   }
+  for (std::size_t i = 0; i < 2 * pairs; ++i) {
+    expectSame(pipeline[i], other[i], "the twin's message " + std::to_string(i));
+    EXPECT_EQ(other[i].header.frame_id, "twin_map");
+  }
+  if (HasFailure()) return;
   const ros::Time last_stamp = first.back().header.stamp;
   EXPECT_GT(last_stamp - first.front().header.stamp, ros::Duration(5.0)) << "the odometry covers the bag";
 

@@ -23,10 +23,14 @@
 #include "planetary_perception/skyline_localization/dem.h"
 #include "planetary_perception/skyline_localization/queries.h"
 
+#include "spin_until.h"
+
 namespace pp = planetary_perception;
 namespace sky = planetary_perception::skyline;
 
 namespace {
+
+using planetary_perception::testing::spinUntil;
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kCameraHeightM = 2.0;  // the shipped config's, and the test queries'
@@ -61,13 +65,6 @@ const Fixture& fixture() {
 pp::Pose truthOf(const sky::Query& q) {
   return pp::makePose(Eigen::AngleAxisd(q.heading_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
                       Eigen::Vector3d(q.x_m, q.y_m, fixture().dem.heightAt(q.x_m, q.y_m) + kCameraHeightM));
-}
-
-template <typename Pred>
-bool spinUntil(Pred pred, double timeout) {
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(timeout);
-  while (!pred() && ros::WallTime::now() < until) ros::spinOnce(), ros::WallDuration(0.02).sleep();
-  return pred();
 }
 
 }  // namespace

@@ -45,24 +45,17 @@
 #include "planetary_perception/ros/tf_lookup.h"
 #include "planetary_perception/stereo_slam/slam.h"
 
+#include "spin_until.h"
+
 namespace pp = planetary_perception;
 namespace ss = planetary_perception::stereo_slam;
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using planetary_perception::testing::spinUntil;
 
-/// Spins until done() or timeout_s of wall time; returns done().
-bool spinUntil(const std::function<bool()>& done, double timeout_s) {
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(timeout_s);
-  while (ros::ok() && !done() && ros::WallTime::now() < until) {
-    ros::spinOnce();
-    ros::WallDuration(0.01).sleep();
-  }
-  ros::spinOnce();
-  return done();
-}
+constexpr double kDeg = M_PI / 180.0;
 
 std::string bagPath() {
   std::string bag;

@@ -165,6 +165,14 @@ struct Rig {
     EXPECT_TRUE(client.waitForResult(ros::Duration(timeout_s))) << "no result within " << timeout_s << " s";
     out.state = client.getState();
     if (client.getResult()) out.result = *client.getResult();
+    // Feedback and result travel on separate topics, so the last feedback (one per registration)
+    // may come after the result; the goal is tracked until it does, or for 5 s.
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(5);
+    auto pending = [&] {
+      std::lock_guard<std::mutex> lock(received->m);
+      return received->feedback.size() < out.result.iterations;
+    };
+    while (pending() && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
     client.stopTrackingGoal();
     std::lock_guard<std::mutex> lock(received->m);
     out.feedback = received->feedback;

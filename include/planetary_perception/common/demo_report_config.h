@@ -63,10 +63,12 @@ struct DemoReportConfig {
     std::string odometry;      ///< e.g. slam_demo/stereo_slam/odometry
     std::string ground_truth;  ///< e.g. slam_demo/ground_truth/base_pose
     std::string dense_points;  ///< optional, e.g. slam_demo/stereo_slam/dense_points: the dense map's size
+    std::string node;          ///< optional, e.g. slam_demo/stereo_slam: its map files saved into output_dir
     double timeout_s = 180.0;
   };
   std::vector<SlamTopic> slam_topics;
   double timeout_s = 10.0;  ///< wait for each item at most this long [s]
+  std::string output_dir;   ///< where the SLAMs' map files are written (empty: not written)
 
   static DemoReportConfig fromConfig(ConfigReader& r) {
     DemoReportConfig c;
@@ -122,10 +124,12 @@ struct DemoReportConfig {
       t.require("odometry", topic.odometry, nonEmpty());
       t.require("ground_truth", topic.ground_truth, nonEmpty());
       t.read("dense_points", topic.dense_points);
+      t.read("node", topic.node);
       t.read("timeout_s", topic.timeout_s, positive<double>());
       c.slam_topics.push_back(topic);
     }
     r.read("timeout_s", c.timeout_s, positive<double>());
+    r.read("output_dir", c.output_dir);
     return c;
   }
 };
