@@ -591,7 +591,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node
     ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
 
-  # replay.launch (the SLAM sequence, then the test plays it again) and record.launch as users run them.
+  # replay.launch (the SLAM sequence in a loop) and record.launch as users run them.
   set(PP_TEST_RECORD ${CMAKE_BINARY_DIR}/test_data/replay_record)
   file(MAKE_DIRECTORY ${PP_TEST_RECORD})
   add_executable(test_replay EXCLUDE_FROM_ALL test/ros/test_replay.cpp)

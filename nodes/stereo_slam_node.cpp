@@ -225,6 +225,15 @@ class StereoSlamNode {
     if (cfg_.sync == "exact") {
       exact_ = std::make_unique<message_filters::Synchronizer<Exact>>(Exact(q), left_, right_, left_info_, right_info_);
       exact_->registerCallback(&StereoSlamNode::onPair, this);
+      // A bag played in a loop: when the last pair of a pass completes, the synchroniser drops all
+      // older incomplete pairs, the next pass's first among them if part of it has come. That pair
+      // is completed here from its messages still to come (after the synchroniser's callbacks, so
+      // before any later pair completes: each topic comes in order).
+      exact_->registerDropCallback(&StereoSlamNode::onDropped, this);
+      left_.registerCallback(&StereoSlamNode::rescue<0, Image>, this);
+      right_.registerCallback(&StereoSlamNode::rescue<1, Image>, this);
+      left_info_.registerCallback(&StereoSlamNode::rescue<2, CameraInfo>, this);
+      right_info_.registerCallback(&StereoSlamNode::rescue<3, CameraInfo>, this);
     } else {
       approx_ =
           std::make_unique<message_filters::Synchronizer<Approx>>(Approx(q), left_, right_, left_info_, right_info_);
@@ -233,9 +242,35 @@ class StereoSlamNode {
     }
   }
 
+  /// An incomplete pair the synchroniser dropped; kept when stamped well before the last pair (the
+  /// next pass of a looped bag). Under the synchroniser's lock, on the spinner's one thread.
+  void onDropped(const ImageConstPtr& l, const ImageConstPtr& r, const CameraInfoConstPtr& li,
+                 const CameraInfoConstPtr& ri) {
+    const ros::Time stamp = l ? l->header.stamp : r ? r->header.stamp : li ? li->header.stamp : ri->header.stamp;
+    if (stamp + ros::Duration(1.0) < last_synced_) rescued_ = {stamp, {l, r, li, ri}};
+  }
+
+  /// Completes the rescued pair with message i when it is the pair's; queues the pair once whole.
+  template <int i, class M>
+  void rescue(const boost::shared_ptr<const M>& m) {
+    if (!rescued_ || m->header.stamp != rescued_->stamp) return;
+    Pair& p = rescued_->pair;
+    if constexpr (i == 0) p.left = p.left ? p.left : m;
+    if constexpr (i == 1) p.right = p.right ? p.right : m;
+    if constexpr (i == 2) p.info_left = p.info_left ? p.info_left : m;
+    if constexpr (i == 3) p.info_right = p.info_right ? p.info_right : m;
+    if (!p.left || !p.right || !p.info_left || !p.info_right) return;
+    const Pair whole = p;
+    rescued_.reset();
+    ROS_INFO("stereo_slam: the pair at %.3f, dropped by the synchroniser at a jump back in time, is put back",
+             whole.left->header.stamp.toSec());
+    onPair(whole.left, whole.right, whole.info_left, whole.info_right);
+  }
+
   /// Queues the pair, nothing else (the worker does the rest).
   void onPair(const ImageConstPtr& l, const ImageConstPtr& r, const CameraInfoConstPtr& li,
               const CameraInfoConstPtr& ri) {
+    last_synced_ = l->header.stamp;
     activity_.input();
     {
       std::lock_guard<std::mutex> lock(stats_mutex_);
@@ -956,6 +991,13 @@ class StereoSlamNode {
   image_transport::SubscriberFilter left_, right_;
   message_filters::Subscriber<CameraInfo> left_info_, right_info_;
   std::unique_ptr<message_filters::Synchronizer<Exact>> exact_;
+  // The spinner's thread only (synchroniser and subscriber callbacks).
+  ros::Time last_synced_;
+  struct Rescued {
+    ros::Time stamp;
+    Pair pair;
+  };
+  std::optional<Rescued> rescued_;
   std::unique_ptr<message_filters::Synchronizer<Approx>> approx_;
   ros::Publisher odometry_pub_, path_pub_, points_pub_, keyframes_pub_;
   ros::Publisher dense_points_pub_, octomap_points_pub_, octomap_markers_pub_, dem_pub_, hillshade_pub_;
