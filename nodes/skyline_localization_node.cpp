@@ -199,7 +199,7 @@ class SkylineLocalizationNode {
     image_sub_.registerCallback(boost::function<void(const ImageConstPtr&)>([this](const ImageConstPtr&) {
       activity_.input();
       std::lock_guard<std::mutex> lock(mutex_);
-      ++images_received_, ++unsynced_images_;
+      ++unsynced_images_;
     }));
     mask_sub_.registerCallback(boost::function<void(const ImageConstPtr&)>([this](const ImageConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -446,7 +446,7 @@ class SkylineLocalizationNode {
                       : last_accepted_      ? "fix accepted"
                                             : "last fix rejected");
     activity_.addTo(stat);  // succeeded: accepted fixes
-    stat.add("images received", images_received_);
+    stat.add("images received", activity_.inputs());
     stat.add("synchronised sets", sets_received_);
     stat.add("localizations", localizations_);
     stat.add("accepted", accepted_);
@@ -485,7 +485,7 @@ class SkylineLocalizationNode {
   bool last_accepted_ = false;
   std::string last_message_;
   double last_ambiguity_ = 1.0, last_processing_s_ = 0.0, last_refine_s_ = 0.0;
-  long images_received_ = 0, sets_received_ = 0, unsynced_images_ = 0, localizations_ = 0, accepted_ = 0;
+  long sets_received_ = 0, unsynced_images_ = 0, localizations_ = 0, accepted_ = 0;
   glue::Activity activity_;
 };
 

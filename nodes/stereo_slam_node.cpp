@@ -274,7 +274,6 @@ class StereoSlamNode {
     activity_.input();
     {
       std::lock_guard<std::mutex> lock(stats_mutex_);
-      ++pairs_received_;
       unpaired_left_ = 0;
     }
     {
@@ -942,7 +941,7 @@ class StereoSlamNode {
     const char* state = ss::toString(last_state_);
     if (!unsynced.empty())
       stat.summary(DiagnosticStatus::WARN, unsynced);
-    else if (pairs_received_ == 0)
+    else if (activity_.inputs() == 0)
       stat.summary(DiagnosticStatus::WARN,
                    "no synchronised stereo pair received yet on " + left_.getTopic() + " and " + right_.getTopic());
     else if (!last_pair_ok_)
@@ -966,7 +965,7 @@ class StereoSlamNode {
     stat.add("map points", map_points_);
     stat.add("loops closed", loops_);
     stat.add("left images received", left_images_);
-    stat.add("pairs received", pairs_received_);
+    stat.add("pairs received", activity_.inputs());
     stat.add("pairs processed", processed_);
     stat.add("dropped frames", dropped);
     stat.add("queue length", queued);
@@ -1033,8 +1032,7 @@ class StereoSlamNode {
 
   // For diagnostics.
   std::mutex stats_mutex_;
-  long left_images_ = 0, unpaired_left_ = 0, pairs_received_ = 0, processed_ = 0, bad_input_ = 0, skipped_ = 0,
-       resets_ = 0;
+  long left_images_ = 0, unpaired_left_ = 0, processed_ = 0, bad_input_ = 0, skipped_ = 0, resets_ = 0;
   ros::WallTime first_unpaired_;
   bool last_pair_ok_ = true;
   std::string last_problem_;

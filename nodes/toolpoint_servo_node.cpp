@@ -134,7 +134,6 @@ class ToolpointServoNode {
   void onImage(const sensor_msgs::ImageConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     image_ = m;
-    ++images_;
     activity_.input();
   }
   void onInfo(const sensor_msgs::CameraInfoConstPtr& m) {
@@ -166,11 +165,7 @@ class ToolpointServoNode {
 
     sensor_msgs::CameraInfoConstPtr info = waitForInfo();
     if (!info) {
-      long images = 0;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        images = images_;
-      }
+      const long images = activity_.inputs();
       const std::string why = "no camera_info received on " + info_sub_.getTopic() + " within " +
                               num(cfg_.camera_info_timeout_s) + " s (" + std::to_string(images) +
                               " images received on " + image_sub_.getTopic() + ")";
@@ -470,7 +465,7 @@ class ToolpointServoNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!info_)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no camera_info received yet on " + info_sub_.getTopic());
-    else if (images_ == 0)
+    else if (activity_.inputs() == 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no image received yet on " + image_sub_.getTopic());
     else if (server_.isActive())
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "servoing: " + last_state_);
@@ -479,7 +474,7 @@ class ToolpointServoNode {
                    last_message_.empty() ? "waiting for a goal" : "idle; last goal: " + last_message_);
     stat.add("state", server_.isActive() ? "servoing: " + last_state_ : std::string("waiting for a goal"));
     activity_.addTo(stat);  // inputs: toolpoint images; processing: registrations
-    stat.add("images received", images_);
+    stat.add("images received", activity_.inputs());
     stat.add("registrations", registrations_);
     stat.add("goals succeeded", succeeded_);
     stat.add("goals failed", failed_);
@@ -504,7 +499,7 @@ class ToolpointServoNode {
   std::mutex mutex_;  // guards what follows (callbacks vs the action's thread)
   sensor_msgs::ImageConstPtr image_;
   sensor_msgs::CameraInfoConstPtr info_;
-  long images_ = 0, registrations_ = 0, succeeded_ = 0, failed_ = 0;
+  long registrations_ = 0, succeeded_ = 0, failed_ = 0;
   std::string last_message_, last_state_;
   glue::Activity activity_;
 };

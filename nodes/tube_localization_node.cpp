@@ -178,7 +178,6 @@ class TubeLocalizationNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       latest_ = pair;
-      ++pairs_received_;
       unpaired_left_ = 0;
     }
     if (!cfg_.localize_every_pair) return;
@@ -400,17 +399,17 @@ class TubeLocalizationNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (unpaired_left_ > cfg_.queue_size)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, unpairedMessage());
-    else if (pairs_received_ == 0)
+    else if (activity_.inputs() == 0)
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no synchronised Fetch pair received yet");
     else if (last_status_ == planetary_perception::TubeLocalization::SUCCESS)
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, last_message_);
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_message_);
-    stat.add("state", pairs_received_ == 0                                              ? "waiting for a pair"
+    stat.add("state", activity_.inputs() == 0                                           ? "waiting for a pair"
                       : last_status_ == planetary_perception::TubeLocalization::SUCCESS ? "localized"
                                                                                         : "last localization failed");
     activity_.addTo(stat);
-    stat.add("pairs received", pairs_received_);
+    stat.add("pairs received", activity_.inputs());
     stat.add("localizations", successes_);
     stat.add("failures", failures_);
     stat.add("reference pairs", localizer_->map().references.size());
@@ -444,7 +443,7 @@ class TubeLocalizationNode {
   ros::Time last_localized_, last_tf_stamp_;
   std::uint8_t last_status_ = planetary_perception::TubeLocalization::SUCCESS;
   std::string last_message_;
-  long pairs_received_ = 0, successes_ = 0, failures_ = 0, unpaired_left_ = 0;
+  long successes_ = 0, failures_ = 0, unpaired_left_ = 0;
   glue::Activity activity_;  ///< its own lock: also counted by the service
 };
 
