@@ -104,6 +104,7 @@ add_library(${PROJECT_NAME}_common
   src/common/cli.cpp
   src/common/config.cpp
   src/common/dem.cpp
+  src/common/memory.cpp
   src/common/pose_yaml.cpp
   src/common/progress.cpp
   src/common/rotation_averaging.cpp
@@ -316,6 +317,7 @@ if(CATKIN_ENABLE_TESTING)
     test/unit/common/test_camera_info_io.cpp
     test/unit/common/test_camera_model.cpp
     test/unit/common/test_config.cpp
+    test/unit/common/test_memory.cpp
     test/unit/common/test_rotation_averaging.cpp
     test/unit/common/test_se3.cpp
     test/unit/common/test_static_frames.cpp

@@ -1,7 +1,8 @@
 // tube_localization_bench: one localization of a 1224x1024 Fetch pair against a cached reference
 // on one thread (the node's work per pair: SIFT on both images, circular matching, RANSAC, Ceres,
-// Eq. 5), against SIFT detection on one of its images in the same process; then the all-pairs
-// throughput on seven views of a dense depot (1 m from the tube, view angles 60 to 120 degrees).
+// Eq. 5), against SIFT detection on one of its images in the same process, with glibc's heap
+// defaults and with the heap kept (common/memory.h), and its parts; then the all-pairs throughput
+// on seven views of a dense depot (1 m from the tube, view angles 60 to 120 degrees).
 #include <unistd.h>
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/common/labels.h"
+#include "planetary_perception/common/memory.h"
 #include "planetary_perception/common/tube_error.h"
 #include "planetary_perception/tube_localization/localizer.h"
 #include "planetary_perception/world/renderer.h"
@@ -95,20 +97,63 @@ int main(int argc, char** argv) {
   cv::cvtColor(q.pair.left.image, grey, cv::COLOR_BGR2GRAY);
   auto sift = cv::SIFT::create();
   std::vector<cv::KeyPoint> kp;
-  std::vector<double> sift_s, loc_s;
-  for (int i = 0; i < repeats; ++i) sift_s.push_back(seconds([&] { sift->detect(grey, kp); }));
   pp::Result<tl::Localization> loc = localizer->localize(rig, obs, q.T_map_cam);
-  for (int i = 0; i < repeats; ++i) loc_s.push_back(seconds([&] { loc = localizer->localize(rig, obs, q.T_map_cam); }));
   if (!loc) return cli.fail("the benchmark pair did not localize: " + loc.error(), 1);
+  // SIFT detection and localization, first with glibc's heap defaults, then with the heap kept
+  // (what the node and the tools run with).
+  const auto timeBoth = [&](double& sift_ms, double& loc_ms) {
+    std::vector<double> sift_s, loc_s;
+    for (int i = 0; i < repeats; ++i) sift_s.push_back(seconds([&] { sift->detect(grey, kp); }));
+    for (int i = 0; i < repeats; ++i)
+      loc_s.push_back(seconds([&] { loc = localizer->localize(rig, obs, q.T_map_cam); }));
+    sift_ms = 1e3 * median(sift_s), loc_ms = 1e3 * median(loc_s);
+  };
+  double sift_default_ms = 0, loc_default_ms = 0, sift_ms = 0, loc_ms = 0;
+  timeBoth(sift_default_ms, loc_default_ms);
+  const bool kept = pp::keepFreedMemory();
+  timeBoth(sift_ms, loc_ms);
   const pp::Pose truth = q.T_map_cam.inverse() * *scene.T_map_tube;
   const double error_mm = 1e3 * (loc->tubes[0].T_cam_tube.translation() - truth.translation()).norm();
   std::printf("tube_localization_bench (one thread, dense synthetic depot, 1224x1024, median of %d)\n", repeats);
-  std::printf("  SIFT detection, one image, baseline:        %7.1f ms  (%zu keypoints)\n", 1e3 * median(sift_s),
-              kp.size());
+  std::printf("  SIFT detection, one image, baseline:        %7.1f ms  (%zu keypoints)\n", sift_ms, kp.size());
   std::printf(
       "  one localization against a cached reference: %7.1f ms  ratio to SIFT %.2f  (%d inliers, tube error "
       "%.2f mm)\n",
-      1e3 * median(loc_s), median(loc_s) / median(sift_s), loc->motion.inliers, error_mm);
+      loc_ms, loc_ms / sift_ms, loc->motion.inliers, error_mm);
+  std::printf("  with glibc's heap defaults (heap %s after them): SIFT %.1f ms, localization %.1f ms (%.2f x kept)\n",
+              kept ? "kept" : "NOT kept", sift_default_ms, loc_default_ms, loc_default_ms / loc_ms);
+
+  // Its parts: SIFT on both images, the circular matching (against OpenCV's brute-force matcher
+  // on the same two image pairs, both ways), RANSAC and Ceres.
+  const tl::StereoFeatures reference = tl::detectStereoFeatures(
+      views[2].pair.left.image, views[2].pair.right.image, rock(views[2].pair.left.labels),
+      rock(views[2].pair.right.labels));
+  tl::StereoFeatures query;
+  std::vector<tl::CircularMatch> matches;
+  std::vector<double> detect_part, match_part, motion_part, whole_part, bf_part;
+  for (int i = 0; i < repeats; ++i) {
+    detect_part.push_back(seconds([&] {
+      query = tl::detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right);
+    }));
+    match_part.push_back(seconds([&] { matches = tl::circularMatches(reference, query); }));
+    motion_part.push_back(seconds([&] { (void)tl::estimateMotion(rig, reference, rig, query, matches); }));
+    whole_part.push_back(seconds([&] { (void)tl::matchAndEstimateMotion(rig, reference, rig, query); }));
+    bf_part.push_back(seconds([&] {
+      std::vector<std::vector<cv::DMatch>> knn;
+      for (const auto* a : {&reference.left, &reference.right}) {
+        const auto* b = a == &reference.left ? &query.left : &query.right;
+        cv::BFMatcher(cv::NORM_L2).knnMatch(a->descriptors, b->descriptors, knn, 2);
+        cv::BFMatcher(cv::NORM_L2).knnMatch(b->descriptors, a->descriptors, knn, 2);
+      }
+    }));
+  }
+  std::printf(
+      "  its parts: SIFT on both images %.1f ms (%zu, %zu keypoints), circular matching %.1f ms (%zu matches; "
+      "OpenCV's knnMatch both ways on the two image pairs alone %.1f ms, %.1f x), RANSAC and Ceres %.1f ms; "
+      "all of it after SIFT, guided passes included, %.1f ms\n",
+      1e3 * median(detect_part), query.left.keypoints.size(), query.right.keypoints.size(), 1e3 * median(match_part),
+      matches.size(), 1e3 * median(bf_part), median(bf_part) / median(match_part), 1e3 * median(motion_part),
+      1e3 * median(whole_part));
   std::printf("  reference features: computed and cached %.0f ms, loaded from the cache %.0f ms\n", 1e3 * create_first,
               1e3 * create_cached);
 
@@ -126,8 +171,7 @@ int main(int argc, char** argv) {
       for (std::size_t j = 0; j < views.size(); ++j) {
         if (i == j) continue;
         ++pairs;
-        const auto m =
-            tl::estimateMotion(rig, features[i], rig, features[j], tl::circularMatches(features[i], features[j]));
+        const auto m = tl::matchAndEstimateMotion(rig, features[i], rig, features[j]);
         if (!m) continue;
         ++successes;
         const auto e = pp::tubeErrorFromEstimate(views[i].T_map_cam, views[j].T_map_cam, m->T_i_j, *scene.T_map_tube);

@@ -33,3 +33,5 @@ motion:
   min_matches: 6
   huber_px: 1.0
   seed: 1
+  guided_radii_px: [9.0, 3.0]    # guided passes after the circular matches' motion; []: the paper's alone
+  seeded_min_inliers: 12         # too few circular matches may seed them, kept with this many inliers; 0: never

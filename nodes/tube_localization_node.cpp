@@ -27,6 +27,7 @@
 #include "planetary_perception/LocalizeTube.h"
 #include "planetary_perception/TubeLocalization.h"
 #include "planetary_perception/common/frames.h"
+#include "planetary_perception/common/memory.h"
 #include "planetary_perception/ros/activity.h"
 #include "planetary_perception/ros/conversions.h"
 #include "planetary_perception/ros/param_loader.h"
@@ -307,12 +308,19 @@ class TubeLocalizationNode {
     msg.fetch_features = static_cast<std::uint32_t>(loc->fetch_features.left.keypoints.size());
     msg.reference_features =
         static_cast<std::uint32_t>(localizer_->referenceFeatures(loc->reference).left.keypoints.size());
-    msg.circular_matches = static_cast<std::uint32_t>(loc->motion.matches);
+    msg.circular_matches = static_cast<std::uint32_t>(loc->motion.circular_matches);
+    msg.guided_matches = loc->motion.guided ? static_cast<std::uint32_t>(loc->motion.matches) : 0;
     msg.inliers = static_cast<std::uint32_t>(loc->motion.inliers);
     msg.reprojection_rms_px = loc->motion.rms_px;
-    char summary[128];
-    std::snprintf(summary, sizeof summary, ": %d inliers of %d circular matches, rms %.2f px, %zu references tried",
-                  loc->motion.inliers, loc->motion.matches, loc->motion.rms_px, loc->attempts.size());
+    char summary[160];
+    if (loc->motion.guided)
+      std::snprintf(summary, sizeof summary,
+                    ": %d inliers of %d guided matches (%d circular), rms %.2f px, %zu references tried",
+                    loc->motion.inliers, loc->motion.matches, loc->motion.circular_matches, loc->motion.rms_px,
+                    loc->attempts.size());
+    else
+      std::snprintf(summary, sizeof summary, ": %d inliers of %d circular matches, rms %.2f px, %zu references tried",
+                    loc->motion.inliers, loc->motion.matches, loc->motion.rms_px, loc->attempts.size());
     msg.message = "localized against " + ref.id + summary;
     msg.processing_time_s = (ros::WallTime::now() - start).toSec();
     result_pub_.publish(msg);
@@ -451,6 +459,7 @@ class TubeLocalizationNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "tube_localization");
+  pp::keepFreedMemory();  // SIFT's scale space, reused from pair to pair
   return pp::glue::runNode([] {
     TubeLocalizationNode node(ros::NodeHandle(), ros::NodeHandle("~"));
     ros::spin();

@@ -13,6 +13,7 @@
 #include "planetary_perception/common/camera_info_io.h"
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/common/labels.h"
+#include "planetary_perception/common/memory.h"
 #include "planetary_perception/tube_localization/depot_map.h"
 #include "planetary_perception/world/capture_grid.h"
 
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   cli.option("heights", filter.heights_m, "camera heights [m] (default: all)");
   cli.flag("no-features", no_features, "do not compute the feature caches now");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  pp::keepFreedMemory();  // SIFT's scale space, reused from image to image
   const auto ds = pp::world::loadCaptureDataset(data);
   if (!ds) return cli.fail(ds.error(), 1);
   if (fs::exists(out + "/depot_map.yaml")) return cli.fail(out + " holds a depot map already", 2);

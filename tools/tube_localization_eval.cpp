@@ -4,6 +4,7 @@
 // error-table PNGs like the paper's Figs. 6 to 12, the success rate and the worst translation
 // error. --shard k/N runs every N-th pair, --merge makes one report of the shards' CSV files.
 // Rock masks are the dataset's labels (exact, as operators would segment the Mars 2020 images).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -18,9 +19,11 @@
 
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/common/labels.h"
+#include "planetary_perception/common/memory.h"
 #include "planetary_perception/common/progress.h"
 #include "planetary_perception/common/tube_error.h"
 #include "planetary_perception/tube_localization/benchmark.h"
+#include "planetary_perception/tube_localization/localizer.h"
 #include "planetary_perception/tube_localization/stereo_motion.h"
 #include "planetary_perception/world/capture_grid.h"
 
@@ -93,7 +96,14 @@ int main(int argc, char** argv) {
   cli.option("local-sigma", fo.local_sigma_px, "local_contrast window [px]");
   cli.option("ratio", mo.ratio, "Lowe's ratio on every matching leg");
   cli.option("inlier-px", so.inlier_px, "RANSAC inlier threshold [px]");
+  cli.option("guided-radii", so.guided_radii_px, "radii of the guided passes after the circular matches' motion [px]");
+  cli.option("seeded-min-inliers", so.seeded_min_inliers,
+             "guided inliers a motion seeded by too few circular matches needs (0: no seeding)");
+  bool paper = false;
+  cli.flag("paper", paper, "the paper's method alone: circular matches, no guided passes");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  pp::keepFreedMemory();  // SIFT's scale space, reused from image to image
+  if (paper) so.guided_radii_px.clear();
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
   if (!(max_mm > 0)) return cli.fail("--max-mm must be positive", 2);
   if (fo.preprocess != "none" && fo.preprocess != "clahe" && fo.preprocess != "local_contrast")
@@ -177,15 +187,17 @@ int main(int argc, char** argv) {
         const auto cam_j = pp::StereoCamera::fromCameraInfo(rj.left, rj.right);
         tl::PairResult& row = results[p];
         row.reference = i->id, row.query = j->id;
-        const auto matches = tl::circularMatches(features.at(i), features.at(j), mo);
+        std::vector<tl::CircularMatch> matches;
+        const auto m = tl::matchAndEstimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), mo, so, &matches);
         row.matches = static_cast<int>(matches.size());
-        const auto m = tl::estimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), matches, so);
         if (m) {
           const auto& scene = ds->scene(*j);  // the tube where the query sees it
           const auto e = pp::tubeErrorFromEstimate(i->T_map_cam, j->T_map_cam, m->T_i_j, scene.T_map_tube);
           row.success = true;
           row.inliers = m->inliers, row.rms_px = m->rms_px;
           row.translation_mm = 1e3 * e.translation_m, row.rotation_deg = e.rotation_rad * 180 / M_PI;
+          const auto tube = tl::tubeInCamera(*m, i->T_map_cam, {"", scene.T_map_tube});
+          row.sigma_mm = 1e3 * std::sqrt(tube.covariance.bottomRightCorner<3, 3>().trace());
         } else {
           row.reason = m.error();
         }
@@ -254,5 +266,15 @@ int main(int argc, char** argv) {
       results.size(), shard.second > 1 ? (" (shard " + shard_text + ")").c_str() : "", successes,
       results.empty() ? 0.0 : 100.0 * successes / results.size(), worst, worst_pair.empty() ? "" : " (",
       worst_pair.c_str(), worst_pair.empty() ? "" : ")");
+  // Does the covariance flag the bad fits? Errors over their predicted 1-sigma.
+  std::vector<double> z;
+  int beyond = 0;
+  for (const auto& r : results)
+    if (r.success && r.sigma_mm > 0) z.push_back(r.translation_mm / r.sigma_mm), beyond += z.back() > 3;
+  if (!z.empty()) {
+    std::sort(z.begin(), z.end());
+    std::printf("tube_localization_eval: error over predicted 1-sigma: median %.2f, largest %.2f; %d of %zu beyond 3 sigma\n",
+                z[z.size() / 2], z.back(), beyond, z.size());
+  }
   return 0;
 }

@@ -40,16 +40,20 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
+/// The header before the sigma column (files of earlier runs).
+const char* const kHeaderWithoutSigma =
+    "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,reason";
+
 }  // namespace
 
 std::string pairCsvHeader() {
-  return "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,reason";
+  return "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,tube_sigma_mm,reason";
 }
 
 std::string toCsvLine(const PairResult& r) {
-  char numbers[160];
-  std::snprintf(numbers, sizeof numbers, "%d,%d,%d,%.4f,%.4f,%.4f", r.success ? 1 : 0, r.matches, r.inliers, r.rms_px,
-                r.translation_mm, r.rotation_deg);
+  char numbers[200];
+  std::snprintf(numbers, sizeof numbers, "%d,%d,%d,%.4f,%.4f,%.4f,%.4f", r.success ? 1 : 0, r.matches, r.inliers,
+                r.rms_px, r.translation_mm, r.rotation_deg, r.sigma_mm);
   return r.reference + "," + r.query + "," + numbers + "," + quoted(r.reason);
 }
 
@@ -58,20 +62,22 @@ Result<std::vector<PairResult>> readPairCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) return R::failure(path + ": cannot read");
   std::string line;
-  if (!std::getline(in, line) || line != pairCsvHeader())
+  if (!std::getline(in, line) || (line != pairCsvHeader() && line != kHeaderWithoutSigma))
     return R::failure(path + ": line 1 is not the header '" + pairCsvHeader() + "'");
+  const std::size_t fields = line == pairCsvHeader() ? 10 : 9;
   std::vector<PairResult> rows;
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     const auto f = splitCsv(line);
     PairResult r;
     try {
-      if (f.size() != 9) throw std::invalid_argument("9 fields expected");
+      if (f.size() != fields) throw std::invalid_argument(std::to_string(fields) + " fields expected");
       r.reference = f[0], r.query = f[1];
       r.success = std::stoi(f[2]) != 0;
       r.matches = std::stoi(f[3]), r.inliers = std::stoi(f[4]);
       r.rms_px = std::stod(f[5]), r.translation_mm = std::stod(f[6]), r.rotation_deg = std::stod(f[7]);
-      r.reason = f[8];
+      if (fields == 10) r.sigma_mm = std::stod(f[8]);
+      r.reason = f.back();
     } catch (const std::exception& e) {
       return R::failure(path + ":" + std::to_string(n) + ": not a pair result (" + e.what() + ")");
     }

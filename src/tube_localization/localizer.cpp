@@ -69,6 +69,10 @@ std::string LocalizerOptions::problem() const {
   if (!(motion.inlier_px > 0)) return "motion.inlier_px must be positive";
   if (motion.min_matches < 3) return "motion.min_matches must be at least 3 (a minimal set)";
   if (!(motion.huber_px >= 0)) return "motion.huber_px must not be negative";
+  for (const double r : motion.guided_radii_px)
+    if (!(r > 0 && std::isfinite(r))) return "motion.guided_radii_px must be positive";
+  if (motion.seeded_min_inliers != 0 && motion.seeded_min_inliers < motion.min_matches)
+    return "motion.seeded_min_inliers must be 0 or at least motion.min_matches";
   if (!(view_angle_weight_m_per_rad >= 0)) return "view_angle_weight_m_per_rad must not be negative";
   return {};
 }
@@ -106,8 +110,8 @@ std::size_t Localizer::nearestReference(const Pose& T_map_cam) const {
 
 std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera& camera, const StereoFeatures& f,
                                                std::vector<Attempt>& attempts) const {
-  const auto matches = circularMatches(features_[k], f, options_.matching);
-  auto m = estimateMotion(cameras_[k], features_[k], camera, f, matches, options_.motion);
+  std::vector<CircularMatch> matches;
+  auto m = matchAndEstimateMotion(cameras_[k], features_[k], camera, f, options_.matching, options_.motion, &matches);
   const DepotReference& ref = map_.references[k];
   attempts.push_back({ref.id, m.ok(), m ? describe(*m) : m.error()});
   if (!m) return std::nullopt;

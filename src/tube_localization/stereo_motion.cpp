@@ -207,4 +207,36 @@ Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures
   return R::success(result);
 }
 
+Result<MotionResult> matchAndEstimateMotion(const StereoCamera& ci, const StereoFeatures& fi, const StereoCamera& cj,
+                                            const StereoFeatures& fj, const MatchOptions& matching,
+                                            const MotionOptions& motion, std::vector<CircularMatch>* matches) {
+  const std::vector<CircularMatch> circular = circularMatches(fi, fj, matching);
+  const Result<MotionResult> paper = estimateMotion(ci, fi, cj, fj, circular, motion);
+  Result<MotionResult> m = paper;
+  const std::vector<CircularMatch>* used = &circular;
+  std::vector<CircularMatch> guided;
+  bool seeded = false;
+  if (!m && !motion.guided_radii_px.empty() && motion.seeded_min_inliers > 0 && circular.size() >= 3) {
+    MotionOptions seed = motion;
+    seed.min_matches = 3;  // a minimal set: the guided passes must then prove it
+    m = estimateMotion(ci, fi, cj, fj, circular, seed);
+    seeded = m.ok();
+    if (!seeded) m = paper;  // its reason, not the seed's
+  }
+  for (const double radius : motion.guided_radii_px) {
+    if (!m) break;
+    std::vector<CircularMatch> predicted = guidedMatches(fi, ci, fj, cj, m->T_i_j, radius, matching);
+    if (auto again = estimateMotion(ci, fi, cj, fj, predicted, motion); again && again->inliers > m->inliers) {
+      m = std::move(again);
+      m.value().guided = true;
+      guided = std::move(predicted);
+      used = &guided;
+    }
+  }
+  if (seeded && !(m->guided && m->inliers >= motion.seeded_min_inliers)) m = paper, used = &circular;
+  if (m) m.value().circular_matches = static_cast<int>(circular.size());
+  if (matches) *matches = *used;
+  return m;
+}
+
 }  // namespace planetary_perception::tube_localization

@@ -145,16 +145,19 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   ASSERT_EQ(result->status, TubeLocalization::SUCCESS) << result->message;
   EXPECT_EQ(result->header.frame_id, kLeftFrame);
   EXPECT_GE(result->inliers, 6u);
-  EXPECT_GE(result->circular_matches, result->inliers);
+  // The inliers come from the guided matches when the guided passes found more, else the circular ones.
+  EXPECT_GE(result->guided_matches > 0 ? result->guided_matches : result->circular_matches, result->inliers);
   EXPECT_GT(result->fetch_features, result->circular_matches);
+  EXPECT_GT(result->fetch_features, result->guided_matches);
   ASSERT_EQ(result->tubes.size(), 1u);
   EXPECT_EQ(result->tubes[0].id, f.ds.scene(f.fetch).tube_id);
 
   const pp::Pose truth = f.fetch.T_map_cam.inverse() * f.ds.scene(f.fetch).T_map_tube;
   const pp::Pose estimate = pp::glue::toPose(result->tubes[0].pose.pose);
   const double error = (estimate.translation() - truth.translation()).norm();
-  std::printf("tube error %.2f mm (%u inliers of %u matches, rms %.2f px, %.2f s)\n", 1e3 * error, result->inliers,
-              result->circular_matches, result->reprojection_rms_px, result->processing_time_s);
+  std::printf("tube error %.2f mm (%u inliers of %u circular, %u guided matches, rms %.2f px, %.2f s)\n", 1e3 * error,
+              result->inliers, result->circular_matches, result->guided_matches, result->reprojection_rms_px,
+              result->processing_time_s);
   EXPECT_LT(error, 0.005);
   const auto& c = result->tubes[0].pose.covariance;
   EXPECT_GT(c[0], 0.0);

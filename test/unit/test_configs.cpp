@@ -369,3 +369,21 @@ TEST(BadConfigs, EveryFileIsRejectedNamingTheProblem) {
     }
   }
 }
+
+TEST(TubeLocalizationConfig, GuidedPassesAreChecked) {
+  const auto errorOf = [](const std::string& motion) -> std::string {
+    ConfigReader r(YAML::Load("{depot_map: d, motion: " + motion + "}"));
+    try {
+      tube_localization::TubeLocalizationConfig::fromConfig(r);
+      r.finish();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return {};
+  };
+  EXPECT_NE(errorOf("{guided_radii_px: [9, -1]}").find("guided_radii_px"), std::string::npos);
+  EXPECT_NE(errorOf("{guided_radii_px: 3}").find("guided_radii_px"), std::string::npos);
+  EXPECT_NE(errorOf("{seeded_min_inliers: 3}").find("seeded_min_inliers"), std::string::npos);
+  EXPECT_EQ(errorOf("{guided_radii_px: [], seeded_min_inliers: 0}"), "");
+  EXPECT_EQ(errorOf("{guided_radii_px: [5], seeded_min_inliers: 6}"), "");
+}

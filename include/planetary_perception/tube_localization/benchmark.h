@@ -20,11 +20,15 @@ struct PairResult {
   int matches = 0, inliers = 0;
   double rms_px = 0, translation_mm = 0, rotation_deg = 0;  ///< Eq. 13 (successes only)
   std::string reason;                                       ///< of a failure
+  /// The tube's predicted 1-sigma position error, root of the trace of its covariance [mm]
+  /// (successes; 0: unknown, as in files written before it).
+  double sigma_mm = 0;
 };
 
 std::string pairCsvHeader();
 std::string toCsvLine(const PairResult& r);
-/// Reads files written with pairCsvHeader / toCsvLine; fails naming the file and line.
+/// Reads files written with pairCsvHeader / toCsvLine (or before the sigma column); fails naming
+/// the file and line.
 Result<std::vector<PairResult>> readPairCsv(const std::string& path);
 
 /// "k/N" with 0 <= k < N; empty on a malformed value.

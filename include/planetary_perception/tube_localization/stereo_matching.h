@@ -7,7 +7,8 @@
 //
 // Left-right matches must lie within `max_row_diff_px` rows (the epipolar constraint of rectified
 // pairs) with a positive disparity; every leg is a mutual nearest neighbour passing Lowe's ratio
-// test. Deterministic: no randomness, brute-force L2 matching.
+// test. Deterministic: no randomness, brute-force L2 matching (one matrix product per image pair,
+// left-right candidates only within their rows).
 #pragma once
 
 #include <string>
@@ -15,6 +16,9 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
+
+#include "planetary_perception/common/camera_model.h"
+#include "planetary_perception/common/se3.h"
 
 namespace planetary_perception::tube_localization {
 
@@ -56,5 +60,15 @@ struct CircularMatch {
 
 std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const StereoFeatures& j,
                                            const MatchOptions& options = {});
+
+/// Matches a motion predicts (beyond the paper): each left-right match of pair i, triangulated and
+/// moved into pair j by T_i_j, against the left-right matches of pair j that lie within radius_px
+/// of its projection in both of j's images; of those, the nearest in descriptor distance (left
+/// plus right) passing the ratio test among them, each match of j used once (the nearest wins).
+/// More than the circular matching keeps (whose ratio test over the whole image refuses features
+/// that look like others elsewhere: rock texture, a scale change), and all near the motion.
+std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCamera& camera_i,
+                                         const StereoFeatures& j, const StereoCamera& camera_j, const Pose& T_i_j,
+                                         double radius_px, const MatchOptions& options = {});
 
 }  // namespace planetary_perception::tube_localization

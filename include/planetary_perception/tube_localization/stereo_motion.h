@@ -23,6 +23,15 @@ struct MotionOptions {
   int min_matches = 6;            ///< the paper's: fewer circular matches is a failure
   double huber_px = 1.0;          ///< robust loss of the refinement (0: plain least squares)
   std::uint64_t seed = 1;         ///< RANSAC's sampling (results are deterministic given it)
+  /// Beyond the paper (matchAndEstimateMotion): guided passes after the motion of the circular
+  /// matches, one per radius, each estimating the motion again from the matches the last motion
+  /// predicts within that radius (guidedMatches), kept when it has more inliers. Empty: off.
+  /// The wide pass catches a motion a degree off; the narrow one keeps what fits well.
+  std::vector<double> guided_radii_px{9.0, 3.0};
+  /// With guided passes, circular matches too few for a consensus of min_matches still seed them
+  /// (from three matches up); such a motion is kept only with at least this many guided inliers.
+  /// 0: no seeding.
+  int seeded_min_inliers = 12;
 };
 
 struct MotionResult {
@@ -33,7 +42,9 @@ struct MotionResult {
   int inliers = 0;
   double rms_px = 0;                ///< reprojection RMS of the inliers after refinement
   int iterations = 0;               ///< RANSAC iterations run
-  std::vector<int> inlier_matches;  ///< indices of the inliers in the circular matches
+  std::vector<int> inlier_matches;  ///< indices of the inliers in the matches it was estimated from
+  bool guided = false;              ///< from the guided matches (matchAndEstimateMotion)
+  int circular_matches = 0;         ///< the circular matches (matchAndEstimateMotion; = matches unless guided)
 };
 
 /// What kind of failure an error of estimateMotion is (for a message naming several, as the
@@ -46,5 +57,14 @@ MotionFailure motionFailureOf(const std::string& error);
 Result<MotionResult> estimateMotion(const StereoCamera& camera_i, const StereoFeatures& features_i,
                                     const StereoCamera& camera_j, const StereoFeatures& features_j,
                                     const std::vector<CircularMatch>& matches, const MotionOptions& options = {});
+
+/// The whole of a pair: circular matching, estimateMotion, then the guided passes of
+/// `motion.guided_radii_px` (seeded by too few circular matches, see `seeded_min_inliers`).
+/// matches (optional) receives the matches the result was estimated from; a failure is the
+/// circular matches' failure.
+Result<MotionResult> matchAndEstimateMotion(const StereoCamera& camera_i, const StereoFeatures& features_i,
+                                            const StereoCamera& camera_j, const StereoFeatures& features_j,
+                                            const MatchOptions& matching = {}, const MotionOptions& motion = {},
+                                            std::vector<CircularMatch>* matches = nullptr);
 
 }  // namespace planetary_perception::tube_localization

@@ -1,6 +1,7 @@
 // Parameters of the tube localization node (config/tube_localization.yaml).
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "planetary_perception/common/config.h"
@@ -66,6 +67,12 @@ struct TubeLocalizationConfig {
     s.read("inlier_px", o.motion.inlier_px, positive<double>());
     s.read("min_matches", o.motion.min_matches, inRange(3, 1000));
     s.read("huber_px", o.motion.huber_px, nonNegative<double>());
+    s.read("guided_radii_px", o.motion.guided_radii_px);
+    for (const double radius : o.motion.guided_radii_px)
+      if (!(radius > 0 && std::isfinite(radius))) s.fail("guided_radii_px", "must hold positive radii");
+    s.read("seeded_min_inliers", o.motion.seeded_min_inliers, nonNegative<int>());
+    if (o.motion.seeded_min_inliers != 0 && o.motion.seeded_min_inliers < o.motion.min_matches)
+      s.fail("seeded_min_inliers", "must be 0 or at least min_matches");
     int seed = static_cast<int>(o.motion.seed);
     s.read("seed", seed, nonNegative<int>());
     o.motion.seed = static_cast<std::uint64_t>(seed);

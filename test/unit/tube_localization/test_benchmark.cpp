@@ -28,6 +28,25 @@ TEST(Benchmark, PairCsvRoundTripsEvenReasonsWithCommasAndQuotes) {
   EXPECT_EQ((*rows)[1].reason, failed.reason);
 }
 
+TEST(Benchmark, PairCsvKeepsTheSigmaAndReadsFilesWrittenBeforeIt) {
+  PairResult ok{"ref_a", "query_b", true, 30, 25, 0.3456, 1.2345, 0.0567, "", 0.75};
+  const std::string path = ::testing::TempDir() + "/sigma.csv";
+  std::ofstream(path) << pairCsvHeader() << '\n' << toCsvLine(ok) << '\n';
+  auto rows = readPairCsv(path);
+  ASSERT_TRUE(rows.ok()) << rows.error();
+  EXPECT_NEAR((*rows)[0].sigma_mm, 0.75, 1e-9);
+  std::ofstream(path) << "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,reason\n"
+                      << "r,q,1,30,25,0.3,1.2,0.05,\"\"\n";
+  rows = readPairCsv(path);
+  ASSERT_TRUE(rows.ok()) << rows.error();
+  EXPECT_NEAR((*rows)[0].translation_mm, 1.2, 1e-9);
+  EXPECT_EQ((*rows)[0].sigma_mm, 0.0);
+  std::ofstream(path) << pairCsvHeader() << "\nr,q,1,30,25,0.3,1.2,0.05,\"\"\n";  // a field short
+  rows = readPairCsv(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.error().find("10 fields expected"), std::string::npos) << rows.error();
+}
+
 TEST(Benchmark, BadCsvFilesAreRefusedNamingTheLine) {
   const std::string path = ::testing::TempDir() + "/bad.csv";
   std::ofstream(path) << "a,b\n";

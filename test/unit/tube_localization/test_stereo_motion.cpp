@@ -1,5 +1,9 @@
 // Circular matching and relative pose on rendered depot pairs with exact ground truth: the same
 // pair twice gives no motion, a known motion is recovered, a rock-free pair fails with a reason.
+#include <algorithm>
+#include <cmath>
+#include <set>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -35,6 +39,47 @@ class StereoMotion : public ::testing::Test {
   }
 };
 
+/// The matching as OpenCV's brute-force matcher gives it, written plainly: the oracle of the
+/// library's faster matching.
+std::vector<int> bruteForce(const ImageFeatures& a, const ImageFeatures& b, double ratio, const cv::Mat& mask) {
+  const auto best = [ratio](const ImageFeatures& p, const ImageFeatures& q, const cv::Mat& m) {
+    std::vector<int> out(p.keypoints.size(), -1);
+    if (q.keypoints.empty()) return out;
+    std::vector<std::vector<cv::DMatch>> knn;
+    cv::BFMatcher(cv::NORM_L2).knnMatch(p.descriptors, q.descriptors, knn, 2, m);
+    for (const auto& k : knn)
+      if (!k.empty() && (k.size() < 2 || k[0].distance < ratio * k[1].distance)) out[k[0].queryIdx] = k[0].trainIdx;
+    return out;
+  };
+  const auto ab = best(a, b, mask), ba = best(b, a, mask.empty() ? mask : cv::Mat(mask.t()));
+  std::vector<int> out(ab.size(), -1);
+  for (std::size_t i = 0; i < ab.size(); ++i)
+    if (ab[i] >= 0 && ba[ab[i]] == static_cast<int>(i)) out[i] = ab[i];
+  return out;
+}
+
+std::vector<CircularMatch> bruteForceCircular(const StereoFeatures& i, const StereoFeatures& j, const MatchOptions& o) {
+  const auto stereo = [&o](const StereoFeatures& s) {
+    cv::Mat epipolar(static_cast<int>(s.left.keypoints.size()), static_cast<int>(s.right.keypoints.size()), CV_8U);
+    for (int l = 0; l < epipolar.rows; ++l)
+      for (int r = 0; r < epipolar.cols; ++r) {
+        const cv::Point2f a = s.left.keypoints[l].pt, b = s.right.keypoints[r].pt;
+        epipolar.at<std::uint8_t>(l, r) = std::abs(a.y - b.y) <= o.max_row_diff_px && a.x - b.x >= o.min_disparity_px;
+      }
+    return bruteForce(s.left, s.right, o.ratio, epipolar);
+  };
+  const auto lr_i = stereo(i), lr_j = stereo(j);
+  const auto ll = bruteForce(i.left, j.left, o.ratio, {}), rr = bruteForce(i.right, j.right, o.ratio, {});
+  std::vector<CircularMatch> out;
+  for (int a = 0; a < static_cast<int>(lr_i.size()); ++a) {
+    const int b = lr_i[a];
+    if (b < 0 || rr[b] < 0) continue;
+    const auto d = std::find(lr_j.begin(), lr_j.end(), rr[b]);
+    if (d != lr_j.end() && ll[a] == d - lr_j.begin()) out.push_back({a, b, static_cast<int>(d - lr_j.begin()), rr[b]});
+  }
+  return out;
+}
+
 double angleDeg(const Pose& T) { return Eigen::AngleAxisd(T.linear()).angle() * 180.0 / M_PI; }
 
 }  // namespace
@@ -66,6 +111,97 @@ TEST_F(StereoMotion, RecoversAKnownMotionBetweenViewpoints) {
   // The covariance is a covariance: symmetric, positive, and the error is within a few sigma.
   EXPECT_LT((m->covariance - m->covariance.transpose()).norm(), 1e-12);
   EXPECT_GT(m->covariance.diagonal().minCoeff(), 0.0);
+}
+
+TEST_F(StereoMotion, CircularMatchingEqualsBruteForceMatching) {
+  const View a = view({1.0, -0.6, 1.3}), b = view({0.85, -0.8, 1.25});
+  for (const double ratio : {0.8, 0.9, 1.0}) {
+    MatchOptions o;
+    o.ratio = ratio;
+    const auto fast = circularMatches(a.features, b.features, o), slow = bruteForceCircular(a.features, b.features, o);
+    ASSERT_EQ(fast.size(), slow.size()) << "ratio " << ratio;
+    EXPECT_GT(fast.size(), 20u);
+    for (std::size_t k = 0; k < fast.size(); ++k) {
+      EXPECT_EQ(fast[k].left_i, slow[k].left_i);
+      EXPECT_EQ(fast[k].right_i, slow[k].right_i);
+      EXPECT_EQ(fast[k].left_j, slow[k].left_j);
+      EXPECT_EQ(fast[k].right_j, slow[k].right_j);
+    }
+  }
+  // An image without features matches nothing, either way round.
+  StereoFeatures none;
+  EXPECT_TRUE(circularMatches(a.features, none).empty());
+  EXPECT_TRUE(circularMatches(none, a.features).empty());
+}
+
+TEST_F(StereoMotion, GuidedMatchesFollowTheMotionAndFindMoreThanTheCircularOnes) {
+  const View a = view({1.0, -0.6, 1.3}), b = view({0.85, -0.8, 1.25});
+  const Pose truth = a.T_map_cam.inverse() * b.T_map_cam;
+  const auto circular = circularMatches(a.features, b.features);
+  const auto guided = guidedMatches(a.features, depot().rig, b.features, depot().rig, truth, 3.0);
+  std::printf("circular matches %zu, guided by the true motion %zu\n", circular.size(), guided.size());
+  EXPECT_GT(guided.size(), circular.size() * 5 / 4);  // 40 against 28 when written
+  std::set<int> left_j;
+  for (const CircularMatch& m : guided) {
+    EXPECT_TRUE(left_j.insert(m.left_j).second) << "a feature of j used twice";
+    // Within the radius of where the motion puts the feature of i.
+    const cv::Point2f li = a.features.left.keypoints[m.left_i].pt, ri = a.features.right.keypoints[m.right_i].pt;
+    const auto X = depot().rig.triangulate({li.x, li.y}, li.x - ri.x);
+    ASSERT_TRUE(X);
+    const auto q = depot().rig.project(truth.inverse() * *X);
+    ASSERT_TRUE(q);
+    const cv::Point2f lj = b.features.left.keypoints[m.left_j].pt;
+    EXPECT_LE(std::hypot(lj.x - q->left.x(), lj.y - q->left.y()), 3.0);
+  }
+  // A motion far off predicts nothing that survives.
+  Pose off = truth;
+  off.translation().x() += 0.3;
+  const auto wrong = guidedMatches(a.features, depot().rig, b.features, depot().rig, off, 3.0);
+  EXPECT_LT(wrong.size(), circular.size());
+}
+
+TEST_F(StereoMotion, GuidedPassesAddInliersAndSeedsAreProvedOrRefused) {
+  const View a = view({1.0, -0.6, 1.3}), b = view({0.85, -0.8, 1.25});
+  const Pose truth = a.T_map_cam.inverse() * b.T_map_cam;
+  const auto errorMm = [&](const MotionResult& m) { return 1e3 * (truth.inverse() * m.T_i_j).translation().norm(); };
+  MotionOptions paper;
+  paper.guided_radii_px.clear();
+  std::vector<CircularMatch> used;
+  const auto alone = matchAndEstimateMotion(depot().rig, a.features, depot().rig, b.features, {}, paper, &used);
+  ASSERT_TRUE(alone.ok()) << alone.error();
+  EXPECT_FALSE(alone->guided);
+  EXPECT_EQ(used.size(), circularMatches(a.features, b.features).size());
+  const auto guided = matchAndEstimateMotion(depot().rig, a.features, depot().rig, b.features, {}, {}, &used);
+  ASSERT_TRUE(guided.ok()) << guided.error();
+  std::printf("inliers %d -> %d with the guided passes, error %.2f -> %.2f mm\n", alone->inliers, guided->inliers,
+              errorMm(*alone), errorMm(*guided));
+  EXPECT_TRUE(guided->guided);
+  EXPECT_GT(guided->inliers, alone->inliers);
+  EXPECT_EQ(used.size(), static_cast<std::size_t>(guided->matches));
+  EXPECT_LT(errorMm(*guided), 5.0);
+
+  // Too few circular matches for min_matches: they seed the guided passes, whose result is kept
+  // with seeded_min_inliers of its own, and refused (the circular matches' reason) without.
+  MotionOptions strict;
+  strict.min_matches = static_cast<int>(used.size() > 0 ? circularMatches(a.features, b.features).size() + 1 : 7);
+  strict.seeded_min_inliers = strict.min_matches;
+  const auto seeded = matchAndEstimateMotion(depot().rig, a.features, depot().rig, b.features, {}, strict);
+  ASSERT_TRUE(seeded.ok()) << seeded.error();
+  EXPECT_TRUE(seeded->guided);
+  EXPECT_LT(errorMm(*seeded), 5.0);
+  strict.seeded_min_inliers = 100000;
+  const auto refused = matchAndEstimateMotion(depot().rig, a.features, depot().rig, b.features, {}, strict);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("circular matches, fewer than"), std::string::npos) << refused.error();
+  strict.seeded_min_inliers = 0;
+  EXPECT_FALSE(matchAndEstimateMotion(depot().rig, a.features, depot().rig, b.features, {}, strict).ok());
+  // A seed that fails itself reports the circular matches' reason, not the seed's.
+  View sand = view({1.0, -0.6, 1.3}, false);
+  const auto none = matchAndEstimateMotion(depot().rig, sand.features, depot().rig, b.features);
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error(), estimateMotion(depot().rig, sand.features, depot().rig, b.features,
+                                         circularMatches(sand.features, b.features))
+                              .error());
 }
 
 TEST_F(StereoMotion, TooFewMatchesFailWithTheReason) {

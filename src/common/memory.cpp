@@ -1,0 +1,21 @@
+#include "planetary_perception/common/memory.h"
+
+#include <climits>
+
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
+namespace planetary_perception {
+
+bool keepFreedMemory(std::size_t trim_threshold_bytes) {
+#ifdef __GLIBC__
+  const int trim = trim_threshold_bytes > INT_MAX ? INT_MAX : static_cast<int>(trim_threshold_bytes);
+  return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, trim) == 1;
+#else
+  (void)trim_threshold_bytes;
+  return false;
+#endif
+}
+
+}  // namespace planetary_perception
