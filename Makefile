@@ -84,6 +84,8 @@ bench: build
 	else echo "toolpoint registration on real pairs skipped: no VIS-NIR / SRIF in $(SHARED_DATA)"; fi
 	$(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --light ideal --jobs $(JOBS) --out $(WS)/bench/toolpoint_servo_ideal
 	$(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --light changed --jobs $(JOBS) --out $(WS)/bench/toolpoint_servo_changed
+	$(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --light changed --modality albedo --jobs $(JOBS) \
+	  --out $(WS)/bench/toolpoint_servo_changed_albedo
 	@if [ -f $(SRTM) ] && [ -f $(FLAT) ]; then \
 	  echo "skyline: SRTM Indian Peaks, $(SKYLINE_QUERIES) rendered queries, exact sky masks"; \
 	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --out $(WS)/bench/skyline_srtm; \
@@ -103,8 +105,15 @@ bench: build
 	    --queries $(WS)/bench/marsscapes_queries --mask model --model $(ROOT)/models/sky_terrain.onnx --snap-px 20 \
 	    --out $(WS)/bench/skyline_marsscapes; \
 	else echo "MarsScapes heading check skipped: no $(MARSSCAPES)"; fi
+	@$(MAKE) --no-print-directory bench-tube
 	@$(MAKE) --no-print-directory bench-slam
 	@$(MAKE) --no-print-directory bench-dense
+
+# Tube localization: the README's slices of the world's capture grid (rendered once into
+# .ws/bench/tube_grid_*), with the guided passes (default) and the paper's method alone.
+.PHONY: bench-tube
+bench-tube: build
+	bash $(ROOT)/scripts/bench_tube_slices.sh --bin $(WS)/devel/lib/$(PKG) --out $(WS)/bench --jobs $(JOBS)
 
 # Stereo SLAM: time per frame at three sizes, the real EuRoC clip, the world's whole loop traverse
 # (985 pairs rendered once into .ws/bench/slam_loop, about 2 minutes) with loop closure, and two replays of

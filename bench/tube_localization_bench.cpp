@@ -125,16 +125,15 @@ int main(int argc, char** argv) {
 
   // Its parts: SIFT on both images, the circular matching (against OpenCV's brute-force matcher
   // on the same two image pairs, both ways), RANSAC and Ceres.
-  const tl::StereoFeatures reference = tl::detectStereoFeatures(
-      views[2].pair.left.image, views[2].pair.right.image, rock(views[2].pair.left.labels),
-      rock(views[2].pair.right.labels));
+  const tl::StereoFeatures reference =
+      tl::detectStereoFeatures(views[2].pair.left.image, views[2].pair.right.image, rock(views[2].pair.left.labels),
+                               rock(views[2].pair.right.labels));
   tl::StereoFeatures query;
   std::vector<tl::CircularMatch> matches;
   std::vector<double> detect_part, match_part, motion_part, whole_part, bf_part;
   for (int i = 0; i < repeats; ++i) {
-    detect_part.push_back(seconds([&] {
-      query = tl::detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right);
-    }));
+    detect_part.push_back(
+        seconds([&] { query = tl::detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right); }));
     match_part.push_back(seconds([&] { matches = tl::circularMatches(reference, query); }));
     motion_part.push_back(seconds([&] { (void)tl::estimateMotion(rig, reference, rig, query, matches); }));
     whole_part.push_back(seconds([&] { (void)tl::matchAndEstimateMotion(rig, reference, rig, query); }));

@@ -291,9 +291,19 @@ class ToolpointServoNode {
         auto image = glue::toMono8OrBgr8(*image_msg);
         if (!image) return stop("toolpoint image on " + image_sub_.getTopic() + ": " + image.error());
         const tp::RegistrationPrior prior = controller.nextPrior();
-        const auto crop =
-            tp::referenceCrop(run->roi, prior.query_to_reference, run->tool_camera->width(), run->tool_camera->height(),
-                              cfg_.reference_margin, run->context.cols, run->context.rows);
+        // With scale hypotheses judged against themselves, the view may be up to scale_step^scale_steps
+        // larger than the prior says: the crop holds that view too (about the same centre).
+        tp::Similarity crop_view = prior.query_to_reference;
+        if (cfg_.registration.criteria.scale_about_hypothesis && cfg_.registration.scale_steps > 0) {
+          const cv::Point2d c(0.5 * (run->tool_camera->width() - 1), 0.5 * (run->tool_camera->height() - 1));
+          const cv::Point2d before = crop_view.apply(c);
+          crop_view.scale *= std::pow(cfg_.registration.scale_step, cfg_.registration.scale_steps);
+          const cv::Point2d after = crop_view.apply(c);
+          crop_view.tx += before.x - after.x;
+          crop_view.ty += before.y - after.y;
+        }
+        const auto crop = tp::referenceCrop(run->roi, crop_view, run->tool_camera->width(), run->tool_camera->height(),
+                                            cfg_.reference_margin, run->context.cols, run->context.rows);
         if (!crop) return stop(crop.error());
         const cv::Rect rect(crop->x, crop->y, crop->width, crop->height);
         const auto registration_start = std::chrono::steady_clock::now();

@@ -17,6 +17,7 @@
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/toolpoint_servoing/registration.h"
 #include "planetary_perception/toolpoint_servoing/servo.h"
+#include "planetary_perception/toolpoint_servoing/servo_geometry.h"
 #include "planetary_perception/world/noise.h"
 #include "planetary_perception/world/simulated_arm.h"
 
@@ -42,6 +43,10 @@ struct Settings {
   int first_max_dimension_px = 400;  ///< of the first registration (the query's side), onto the whole context image
   tp::ServoOptions servo;
   bool context_distance = true;  ///< give the controller the context camera's distance estimate
+  /// The first registration's prior knows the translation, as the node's prior_translation_from_tf:
+  /// where the toolpoint camera's principal ray meets the surface, from the arm's kinematics and the
+  /// (erroneous) context distance estimate (servo_geometry.h's viewGeometry, the node's function).
+  bool first_translation_known = false;
   bool verbose = false;
 };
 
@@ -148,11 +153,24 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
   }
   // The first registration's prior: the scale from the distance estimates (same focal lengths),
   // the roll from the arm's kinematics; where the toolpoint camera looks is not known.
-  const double relative_roll = trueToolToContext(arm).rotation_rad;
-  target.prior.query_to_reference = tp::Similarity{sensor_distance_est / context_distance_est, relative_roll, 0, 0};
-  const cv::Point2d c = target.prior.query_to_reference.apply(tool_centre);
-  target.prior.query_to_reference.tx = tool_centre.x - c.x;
-  target.prior.query_to_reference.ty = tool_centre.y - c.y;
+  if (st.first_translation_known) {
+    // As the node: tf's context camera -> toolpoint camera and the context distance estimate.
+    const auto view = tp::viewGeometry(arm.contextPose().inverse() * arm.toolPose(), arm.contextCamera(),
+                                       context_distance_est, arm.toolCamera());
+    if (!view) {
+      trial.state = tp::ServoState::kFailed;
+      trial.reason = view.error();
+      return trial;
+    }
+    target.prior.query_to_reference = view->tool_to_context;
+    target.prior.translation_known = true;
+  } else {
+    const double relative_roll = trueToolToContext(arm).rotation_rad;
+    target.prior.query_to_reference = tp::Similarity{sensor_distance_est / context_distance_est, relative_roll, 0, 0};
+    const cv::Point2d c = target.prior.query_to_reference.apply(tool_centre);
+    target.prior.query_to_reference.tx = tool_centre.x - c.x;
+    target.prior.query_to_reference.ty = tool_centre.y - c.y;
+  }
 
   std::string error;
   tp::RegistrationOptions first_options = st.registration;
@@ -217,12 +235,18 @@ int main(int argc, char** argv) {
   int trials = 20, seed = 1, jobs = 1, max_iterations = 100, width = 960, height = 720;
   double target_min = 0.3, target_max = 0.5, roll_sigma = 10.0, distance_sigma = 0.1;
   // SeqSLAM's trajectories (s + z = 141 working pixels) need a query of some 300 px after
-  // pre-scaling. The first registration searches the whole context image, which the larger
-  // working image spans: the toolpoint view, a fraction of it, would get under 200 of the
-  // default 400 px, so it gets its own, larger size. Once the prior knows where the view is,
+  // pre-scaling. With --first-prior scale-rotation the first registration searches the whole
+  // context image, which the larger working image spans: the toolpoint view, a fraction of it,
+  // would get under 200 of the default 400 px, so it gets its own, larger size. Once the prior knows where the view is,
   // the context is cropped to twice its footprint and the query gets max_dimension_px.
+  // As config/toolpoint_servo.yaml (ToolpointServoConfig): the scale search on failure, each
+  // hypothesis judged against itself; the reference cropped to 2 footprints (1.25 in changed light,
+  // as config/toolpoint_servo_changed_light.yaml); the first prior's translation from the arm (tf).
   tp::RegistrationOptions registration;
-  double crop_factor = 2.0;
+  registration.scale_steps = 3;
+  registration.scale_search_on_failure = true;
+  registration.criteria.scale_about_hypothesis = true;
+  double crop_factor = -1;
   int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
   bool verbose = false, no_context_distance = false;
   pp::CommandLine cli(
@@ -244,11 +268,33 @@ int main(int argc, char** argv) {
   cli.option("method", method, "registration: seqslam, sift, orb or akaze");
   cli.option("max-dimension", max_dimension, "registration's max_dimension_px (with a crop: the query's side)");
   cli.option("first-max-dimension", first_max_dimension,
-             "max_dimension_px of the first registration (onto the whole context image; the query's side)");
-  cli.option("crop-factor", crop_factor, "registration's reference_crop_factor (0: the whole context image)");
+             "max_dimension_px of the first registration with --first-prior scale-rotation (onto the whole context "
+             "image; the query's side)");
+  cli.option("crop-factor", crop_factor,
+             "registration's reference_crop_factor (0: the whole context image; negative: 2 in ideal light, 1.25 in "
+             "changed light, as config/toolpoint_servo*.yaml)");
   cli.option("passes", passes, "registration passes");
-  int scale_steps = 0;
-  cli.option("scale-steps", scale_steps, "registration's scale_steps (first pass tries the prior's scale x 1.2^k)");
+  int scale_steps = registration.scale_steps;
+  cli.option("scale-steps", scale_steps,
+             "registration's scale_steps (first pass tries the prior's scale x scale_step^k)");
+  double scale_step = registration.scale_step;
+  cli.option("scale-step", scale_step, "registration's scale_step");
+  std::string scale_search = registration.scale_search_on_failure ? "on-failure" : "always";
+  cli.option("scale-search", scale_search,
+             "always (every scale hypothesis, the most inliers kept) or on-failure (the others only when the prior's "
+             "scale gives no accepted registration)");
+  std::string scale_criterion = registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior";
+  cli.option("scale-criterion", scale_criterion,
+             "the match criterion's scale judged against the prior's scale (prior, the paper) or the scale hypothesis "
+             "pre-scaled by (hypothesis)");
+  std::string first_prior = "tf";
+  cli.option("first-prior", first_prior,
+             "the first registration's prior: scale-rotation (where the camera looks unknown: the whole context "
+             "image) or tf (also the translation, as the node's prior_translation_from_tf: the context cropped)");
+  std::string representation = registration.seqslam.representation;
+  cli.option("representation", representation, "seqslam.representation: intensity or gradient");
+  bool contrast_invariant = registration.seqslam.contrast_invariant;
+  cli.flag("contrast-invariant", contrast_invariant, "seqslam.contrast_invariant: also contrast-reversed trajectories");
   cli.option("control", control,
              "auto (PID in ideal light, open loop in changed light, as the paper), pid or open-loop");
   cli.option("max-iterations", max_iterations, "registrations per trial before it fails");
@@ -293,9 +339,21 @@ int main(int argc, char** argv) {
   st.registration.method = method;
   st.registration.max_dimension_px = max_dimension;
   st.first_max_dimension_px = first_max_dimension;
-  st.registration.reference_crop_factor = crop_factor;
+  st.registration.reference_crop_factor = crop_factor >= 0 ? crop_factor : light == "changed" ? 1.25 : 2.0;
   st.registration.passes = passes;
   st.registration.scale_steps = scale_steps;
+  st.registration.scale_step = scale_step;
+  if (scale_search != "always" && scale_search != "on-failure")
+    return cli.fail("--scale-search must be always or on-failure", 2);
+  st.registration.scale_search_on_failure = scale_search == "on-failure";
+  if (scale_criterion != "prior" && scale_criterion != "hypothesis")
+    return cli.fail("--scale-criterion must be prior or hypothesis", 2);
+  st.registration.criteria.scale_about_hypothesis = scale_criterion == "hypothesis";
+  if (first_prior != "scale-rotation" && first_prior != "tf")
+    return cli.fail("--first-prior must be scale-rotation or tf", 2);
+  st.first_translation_known = first_prior == "tf";
+  st.registration.seqslam.representation = representation;
+  st.registration.seqslam.contrast_invariant = contrast_invariant;
   if (const std::string p = st.registration.problem(); !p.empty()) return cli.fail("registration: " + p, 2);
   if (first_max_dimension < 64 || first_max_dimension > 4096)
     return cli.fail("--first-max-dimension must be in [64, 4096]", 2);
@@ -310,9 +368,11 @@ int main(int argc, char** argv) {
 
   std::printf(
       "toolpoint servo trials: %d, %s light, %s toolpoint camera, %s, %s control, %dx%d, criteria %.0f %% / "
-      "%.0f deg / %.0f px\n",
+      "%.0f deg / %.0f px; first prior %s, crop factor %.2f, scale steps %d (%s, judged against the %s)\n",
       trials, light.c_str(), modality.c_str(), method.c_str(), st.servo.open_loop ? "open-loop" : "PID", width, height,
-      100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px);
+      100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px, first_prior.c_str(),
+      st.registration.reference_crop_factor, st.registration.scale_steps, scale_search.c_str(),
+      scale_criterion.c_str());
   std::vector<Trial> results(static_cast<std::size_t>(trials));
   std::atomic<int> next{0}, done{0};
   std::mutex print_mutex;

@@ -273,8 +273,9 @@ int main(int argc, char** argv) {
     if (r.success && r.sigma_mm > 0) z.push_back(r.translation_mm / r.sigma_mm), beyond += z.back() > 3;
   if (!z.empty()) {
     std::sort(z.begin(), z.end());
-    std::printf("tube_localization_eval: error over predicted 1-sigma: median %.2f, largest %.2f; %d of %zu beyond 3 sigma\n",
-                z[z.size() / 2], z.back(), beyond, z.size());
+    std::printf(
+        "tube_localization_eval: error over predicted 1-sigma: median %.2f, largest %.2f; %d of %zu beyond 3 sigma\n",
+        z[z.size() / 2], z.back(), beyond, z.size());
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -216,23 +217,47 @@ Registration CorrespondenceRegistrar::registerImages(const cv::Mat& query, const
   const auto start = std::chrono::steady_clock::now();
   Registration out;
   const int hypotheses = static_cast<int>(std::floor(options_.rotation_search_deg / options_.rotation_step_deg + 1e-9));
+  // A hypothesis turns and scales the prior about the query's centre, where the prior puts it
+  // (the reference is cropped about that point when the translation is known).
+  const cv::Point2d centre(0.5 * (query.cols - 1), 0.5 * (query.rows - 1));
+  const cv::Point2d predicted = prior.query_to_reference.apply(centre);
+  const auto hypothesis = [&](int scale_k, double rotation_rad) {
+    RegistrationPrior h = prior;
+    h.query_to_reference.rotation_rad += rotation_rad;
+    h.query_to_reference.scale *= std::pow(options_.scale_step, scale_k);
+    const cv::Point2d moved = h.query_to_reference.apply(centre);
+    h.query_to_reference.tx += predicted.x - moved.x;
+    h.query_to_reference.ty += predicted.y - moved.y;
+    return h;
+  };
+  // Scale levels in the order tried: 0, -1, +1, -2, +2, ...
+  std::vector<int> levels{0};
+  for (int j = 1; j <= options_.scale_steps; ++j) levels.insert(levels.end(), {-j, j});
+  const auto rank = [](const Registration& r) { return std::pair(r.ok(), r.inliers); };
+  RegistrationPrior judged = prior;  // what the chosen registration is judged against
   bool first = true;
-  for (int j = -options_.scale_steps; j <= options_.scale_steps; ++j)
+  for (std::size_t level = 0; level < levels.size(); ++level) {
+    const int j = levels[level];
+    if (options_.scale_search_on_failure && level % 2 == 1 && out.ok()) break;  // before the next +-k pair
+    // With scale_about_hypothesis, the criteria judge the scale against this hypothesis (the rotation
+    // and translation still against the prior).
+    const RegistrationPrior against = options_.criteria.scale_about_hypothesis ? hypothesis(j, 0.0) : prior;
     for (int k = -hypotheses; k <= hypotheses; ++k) {
-      RegistrationPrior turned = prior;
-      turned.query_to_reference.rotation_rad += k * options_.rotation_step_deg * M_PI / 180;
-      turned.query_to_reference.scale *= std::pow(options_.scale_step, j);
-      Registration candidate = registerOnce(query, reference, turned, prior);
-      const auto rank = [](const Registration& r) { return std::pair(r.ok(), r.inliers); };
-      if (first || rank(candidate) > rank(out)) out = std::move(candidate);
+      Registration candidate =
+          registerOnce(query, reference, hypothesis(j, k * options_.rotation_step_deg * M_PI / 180), against);
+      if (first || rank(candidate) > rank(out)) {
+        out = std::move(candidate);
+        judged = against;
+      }
       first = false;
     }
+  }
   // Later passes pre-warp by the estimate so far.
   for (int pass = 1; pass < options_.passes; ++pass) {
     if (out.status != RegistrationStatus::kSuccess && out.status != RegistrationStatus::kCriteriaFailed) break;
     // An estimate far off the prior is no prior to pre-warp by (the criteria reject it anyway).
     if (!(out.residual.scale > 0.5 && out.residual.scale < 2)) break;
-    Registration next = registerOnce(query, reference, RegistrationPrior{out.query_to_reference, true}, prior);
+    Registration next = registerOnce(query, reference, RegistrationPrior{out.query_to_reference, true}, judged);
     // A later pass that finds nothing keeps the earlier, more telling, failure.
     if (next.ok() || (!out.ok() && next.status == RegistrationStatus::kCriteriaFailed)) out = std::move(next);
   }

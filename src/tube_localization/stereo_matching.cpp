@@ -186,7 +186,8 @@ std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCa
     const auto q = cj.project(T_j_i * *X);
     if (!q) continue;
     NearestTwo near;
-    const int cx = static_cast<int>(std::floor(q->left.x() / cell)), cy = static_cast<int>(std::floor(q->left.y() / cell));
+    const int cx = static_cast<int>(std::floor(q->left.x() / cell)),
+              cy = static_cast<int>(std::floor(q->left.y() / cell));
     for (int y = cy - 1; y <= cy + 1; ++y)
       for (int x = cx - 1; x <= cx + 1; ++x) {
         const auto it = buckets.find({x, y});

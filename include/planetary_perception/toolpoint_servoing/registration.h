@@ -56,6 +56,11 @@ struct MatchCriteria {
   double max_translation_px =
       80.0;  ///< the query centre lands within this of the prior's (full-res px of the reference)
   int min_inliers = 6;
+  /// With scale hypotheses (RegistrationOptions::scale_steps): judge |s_residual - 1| against the
+  /// hypothesis the query was pre-scaled by, not against the prior's scale; the prior's scale is
+  /// then taken as known only to within scale_step^scale_steps (a distance estimate 0.15 m off at
+  /// 0.5 m is 25 % of scale). false: the paper's, against the prior.
+  bool scale_about_hypothesis = false;
 };
 
 struct MsacOptions {
@@ -110,6 +115,11 @@ struct RegistrationOptions {
   /// estimate 0.1 m off at 0.5 m is 20 % of scale, which 41 px patches do not tolerate.
   int scale_steps = 0;
   double scale_step = 1.2;
+  /// true: the other scale hypotheses are tried only when the prior's scale (with its rotation
+  /// hypotheses) gives no accepted registration, nearest first (k = -1, +1, -2, ...), stopping at
+  /// the first accepted: one registration still, its cost the paper's when the prior is good.
+  /// false: all are tried and the one with the most inliers kept.
+  bool scale_search_on_failure = false;
   /// > 0 and the prior's translation known: the reference is cropped to this many times the
   /// query's footprint around where the prior puts it (a close-up's small footprint in a wide view).
   double reference_crop_factor = 0;

@@ -65,10 +65,16 @@ struct ToolpointServoConfig {
 
  private:
   /// The library's defaults, but the reference cropped about the predicted view (twice its size):
-  /// SeqSLAM needs the query at full working resolution, which a whole context image would take.
+  /// SeqSLAM needs the query at full working resolution, which a whole context image would take;
+  /// and scale hypotheses (1.2^k, |k| <= 3, each judged against itself) tried when the prior's
+  /// scale gives no accepted registration: a distance estimate 0.1 m off is 10 to 40 % of scale
+  /// near the surface (toolpoint_servo_trials, ideal light, with the tf prior: 13 -> 20 of 20).
   static RegistrationOptions defaultRegistration() {
     RegistrationOptions o;
     o.reference_crop_factor = 2.0;
+    o.scale_steps = 3;
+    o.scale_search_on_failure = true;
+    o.criteria.scale_about_hypothesis = true;
     return o;
   }
 
@@ -82,6 +88,7 @@ struct ToolpointServoConfig {
     g.read("max_reference_ratio", o.max_reference_ratio, inRange(1.0, 4.0));
     g.read("scale_steps", o.scale_steps, inRange(0, 3));
     g.read("scale_step", o.scale_step, inRange(1.01, 1.99));
+    g.read("scale_search_on_failure", o.scale_search_on_failure);
     ConfigReader s = g.child("seqslam");
     s.read("patch_norm_size", o.seqslam.patch_norm_size, inRange(3, 255));
     s.read("patch_norm_min_std", o.seqslam.patch_norm_min_std, nonNegative<double>());
@@ -110,6 +117,7 @@ struct ToolpointServoConfig {
     k.read("max_rotation_deg", o.criteria.max_rotation_deg, inRange(0.0, 180.0));
     k.read("max_translation_px", o.criteria.max_translation_px, positive<double>());
     k.read("min_inliers", o.criteria.min_inliers, inRange(2, 100000));
+    k.read("scale_about_hypothesis", o.criteria.scale_about_hypothesis);
   }
 
   static void readPid(ConfigReader p, PidGains& gains) {

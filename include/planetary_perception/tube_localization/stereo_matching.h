@@ -67,8 +67,8 @@ std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const Stereo
 /// plus right) passing the ratio test among them, each match of j used once (the nearest wins).
 /// More than the circular matching keeps (whose ratio test over the whole image refuses features
 /// that look like others elsewhere: rock texture, a scale change), and all near the motion.
-std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCamera& camera_i,
-                                         const StereoFeatures& j, const StereoCamera& camera_j, const Pose& T_i_j,
-                                         double radius_px, const MatchOptions& options = {});
+std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCamera& camera_i, const StereoFeatures& j,
+                                         const StereoCamera& camera_j, const Pose& T_i_j, double radius_px,
+                                         const MatchOptions& options = {});
 
 }  // namespace planetary_perception::tube_localization

@@ -177,6 +177,39 @@ TEST(Registration, CriteriaRejectAWrongRotation) {
   EXPECT_TRUE(tp::makeRegistrar(options("sift"))->registerImages(query, reference, prior).ok());
 }
 
+// A distance estimate far off: the prior's scale 25 % too small, beyond the criteria's 15 % and
+// what SeqSLAM's patches tolerate. Scale hypotheses judged against themselves find it, tried only
+// after the prior's scale failed; a good prior stops at the prior's scale.
+TEST(Registration, ScaleHypothesesOnFailure) {
+  const cv::Mat reference = texture(900, 700, 8);
+  const tp::Similarity truth{0.8, 3 * M_PI / 180, 150, 120};
+  const cv::Mat query = warp(reference, truth.inverse(), cv::Size(480, 360));
+  const cv::Point2d centre(0.5 * (query.cols - 1), 0.5 * (query.rows - 1));
+  auto priorWithScale = [&](double factor) {
+    tp::RegistrationPrior prior;
+    prior.query_to_reference = {truth.scale * factor, truth.rotation_rad, 0, 0};
+    const cv::Point2d c = prior.query_to_reference.apply(centre), t = truth.apply(centre);
+    prior.query_to_reference.tx = t.x - c.x;
+    prior.query_to_reference.ty = t.y - c.y;
+    prior.translation_known = true;
+    return prior;
+  };
+  auto o = options("seqslam");
+  o.reference_crop_factor = 2;
+  EXPECT_FALSE(tp::makeRegistrar(o)->registerImages(query, reference, priorWithScale(0.75)).ok());
+  o.scale_steps = 2;
+  o.scale_search_on_failure = true;
+  o.criteria.scale_about_hypothesis = true;
+  const auto registrar = tp::makeRegistrar(o);
+  const tp::Registration reg = registrar->registerImages(query, reference, priorWithScale(0.75));
+  ASSERT_TRUE(reg.ok()) << reg.message;
+  EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth.matrix(), query.cols, query.rows), 10.0);
+  const tp::Registration good = registrar->registerImages(query, reference, priorWithScale(1.02));
+  ASSERT_TRUE(good.ok()) << good.message;
+  EXPECT_LT(tp::cornerError(good.query_to_reference.matrix(), truth.matrix(), query.cols, query.rows), 10.0);
+  EXPECT_LT(good.seconds, reg.seconds);  // the prior's scale was accepted: no other hypothesis tried
+}
+
 TEST(Registration, SyntheticMultimodalCloseup) {
   world::CloseupConfig c;
   c.target_rotation_deg = 8;
