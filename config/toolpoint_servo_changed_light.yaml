@@ -3,7 +3,6 @@
 # config/toolpoint_servo.yaml (toolpoint_servo.launch config:=...): only what differs.
 registration:
   method: seqslam
-  reference_crop_factor: 1.25    # a tighter crop about the (tf) prior: fewer places for a false match across modalities
 servo:
   open_loop: true                # every move from the registration and the field of view, no PID
   stop:

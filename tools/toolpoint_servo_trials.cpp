@@ -239,14 +239,11 @@ int main(int argc, char** argv) {
   // context image, which the larger working image spans: the toolpoint view, a fraction of it,
   // would get under 200 of the default 400 px, so it gets its own, larger size. Once the prior knows where the view is,
   // the context is cropped to twice its footprint and the query gets max_dimension_px.
-  // As config/toolpoint_servo.yaml (ToolpointServoConfig): the scale search on failure, each
-  // hypothesis judged against itself; the reference cropped to 2 footprints (1.25 in changed light,
-  // as config/toolpoint_servo_changed_light.yaml); the first prior's translation from the arm (tf).
+  // As config/toolpoint_servo*.yaml (ToolpointServoConfig): the reference cropped to 2 footprints,
+  // the first prior's translation from the arm (tf); the scale search is an option (README: with it
+  // and a tighter crop under changed light the trials meet their bars, the node does not use it yet).
   tp::RegistrationOptions registration;
-  registration.scale_steps = 3;
-  registration.scale_search_on_failure = true;
-  registration.criteria.scale_about_hypothesis = true;
-  double crop_factor = -1;
+  double crop_factor = 2.0;
   int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
   bool verbose = false, no_context_distance = false;
   pp::CommandLine cli(
@@ -271,8 +268,7 @@ int main(int argc, char** argv) {
              "max_dimension_px of the first registration with --first-prior scale-rotation (onto the whole context "
              "image; the query's side)");
   cli.option("crop-factor", crop_factor,
-             "registration's reference_crop_factor (0: the whole context image; negative: 2 in ideal light, 1.25 in "
-             "changed light, as config/toolpoint_servo*.yaml)");
+             "registration's reference_crop_factor (0: the whole context image; 2 as config/toolpoint_servo*.yaml)");
   cli.option("passes", passes, "registration passes");
   int scale_steps = registration.scale_steps;
   cli.option("scale-steps", scale_steps,
@@ -339,7 +335,8 @@ int main(int argc, char** argv) {
   st.registration.method = method;
   st.registration.max_dimension_px = max_dimension;
   st.first_max_dimension_px = first_max_dimension;
-  st.registration.reference_crop_factor = crop_factor >= 0 ? crop_factor : light == "changed" ? 1.25 : 2.0;
+  if (!(crop_factor >= 0)) return cli.fail("--crop-factor must not be negative", 2);
+  st.registration.reference_crop_factor = crop_factor;
   st.registration.passes = passes;
   st.registration.scale_steps = scale_steps;
   st.registration.scale_step = scale_step;

@@ -65,16 +65,10 @@ struct ToolpointServoConfig {
 
  private:
   /// The library's defaults, but the reference cropped about the predicted view (twice its size):
-  /// SeqSLAM needs the query at full working resolution, which a whole context image would take;
-  /// and scale hypotheses (1.2^k, |k| <= 3, each judged against itself) tried when the prior's
-  /// scale gives no accepted registration: a distance estimate 0.1 m off is 10 to 40 % of scale
-  /// near the surface (toolpoint_servo_trials, ideal light, with the tf prior: 13 -> 20 of 20).
+  /// SeqSLAM needs the query at full working resolution, which a whole context image would take.
   static RegistrationOptions defaultRegistration() {
     RegistrationOptions o;
     o.reference_crop_factor = 2.0;
-    o.scale_steps = 3;
-    o.scale_search_on_failure = true;
-    o.criteria.scale_about_hypothesis = true;
     return o;
   }
 
