@@ -106,8 +106,14 @@ std::vector<int> mutualMatches(const ImageFeatures& a, const ImageFeatures& b, d
   return mutual(ab, ba, ratio);
 }
 
-/// Mutual matches left -> right among the pairs the epipolar constraint allows: the right
-/// features sorted by row, so that each left feature meets only those of its own rows.
+}  // namespace
+
+StereoFeatures detectStereoFeatures(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask_left,
+                                    const cv::Mat& mask_right, const FeatureOptions& options) {
+  return {detect(left, mask_left, options), detect(right, mask_right, options)};
+}
+
+// The right features sorted by row, so that each left feature meets only those of its own rows.
 std::vector<int> stereoMatches(const StereoFeatures& s, const MatchOptions& o) {
   const auto& left = s.left.keypoints;
   const auto& right = s.right.keypoints;
@@ -131,16 +137,13 @@ std::vector<int> stereoMatches(const StereoFeatures& s, const MatchOptions& o) {
   return mutual(lr, rl, o.ratio);
 }
 
-}  // namespace
-
-StereoFeatures detectStereoFeatures(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask_left,
-                                    const cv::Mat& mask_right, const FeatureOptions& options) {
-  return {detect(left, mask_left, options), detect(right, mask_right, options)};
+std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const StereoFeatures& j, const MatchOptions& o) {
+  return circularMatches(i, stereoMatches(i, o), j, stereoMatches(j, o), o);
 }
 
-std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const StereoFeatures& j, const MatchOptions& o) {
-  const std::vector<int> lr_i = stereoMatches(i, o);
-  const std::vector<int> lr_j = stereoMatches(j, o);
+std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const std::vector<int>& lr_i,
+                                           const StereoFeatures& j, const std::vector<int>& lr_j,
+                                           const MatchOptions& o) {
   const std::vector<int> ll = mutualMatches(i.left, j.left, o.ratio);
   const std::vector<int> rr = mutualMatches(i.right, j.right, o.ratio);
   std::vector<int> rl_j(j.right.keypoints.size(), -1);  // right_j -> left_j
@@ -162,7 +165,12 @@ std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const Stereo
 std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCamera& ci, const StereoFeatures& j,
                                          const StereoCamera& cj, const Pose& T_i_j, double radius_px,
                                          const MatchOptions& o) {
-  const std::vector<int> lr_i = stereoMatches(i, o), lr_j = stereoMatches(j, o);
+  return guidedMatches(i, stereoMatches(i, o), ci, j, stereoMatches(j, o), cj, T_i_j, radius_px, o);
+}
+
+std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const std::vector<int>& lr_i, const StereoCamera& ci,
+                                         const StereoFeatures& j, const std::vector<int>& lr_j, const StereoCamera& cj,
+                                         const Pose& T_i_j, double radius_px, const MatchOptions& o) {
   // Pair j's left-right matches bucketed by their left pixel, cells of the radius.
   const double cell = std::max(radius_px, 1.0);
   std::map<std::pair<int, int>, std::vector<int>> buckets;

@@ -210,7 +210,9 @@ Result<MotionResult> estimateMotion(const StereoCamera& ci, const StereoFeatures
 Result<MotionResult> matchAndEstimateMotion(const StereoCamera& ci, const StereoFeatures& fi, const StereoCamera& cj,
                                             const StereoFeatures& fj, const MatchOptions& matching,
                                             const MotionOptions& motion, std::vector<CircularMatch>* matches) {
-  const std::vector<CircularMatch> circular = circularMatches(fi, fj, matching);
+  // The left-right legs once, for the circular matching and every guided pass.
+  const std::vector<int> stereo_i = stereoMatches(fi, matching), stereo_j = stereoMatches(fj, matching);
+  const std::vector<CircularMatch> circular = circularMatches(fi, stereo_i, fj, stereo_j, matching);
   const Result<MotionResult> paper = estimateMotion(ci, fi, cj, fj, circular, motion);
   Result<MotionResult> m = paper;
   const std::vector<CircularMatch>* used = &circular;
@@ -225,7 +227,8 @@ Result<MotionResult> matchAndEstimateMotion(const StereoCamera& ci, const Stereo
   }
   for (const double radius : motion.guided_radii_px) {
     if (!m) break;
-    std::vector<CircularMatch> predicted = guidedMatches(fi, ci, fj, cj, m->T_i_j, radius, matching);
+    std::vector<CircularMatch> predicted =
+        guidedMatches(fi, stereo_i, ci, fj, stereo_j, cj, m->T_i_j, radius, matching);
     if (auto again = estimateMotion(ci, fi, cj, fj, predicted, motion); again && again->inliers > m->inliers) {
       m = std::move(again);
       m.value().guided = true;

@@ -61,6 +61,14 @@ struct CircularMatch {
 std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const StereoFeatures& j,
                                            const MatchOptions& options = {});
 
+/// The left-right leg of a pair: for each left feature its mutual match on the right (-1 where
+/// none), within the epipolar band. The overloads below take it, so that a caller matching one
+/// pair several times computes it once.
+std::vector<int> stereoMatches(const StereoFeatures& pair, const MatchOptions& options = {});
+std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const std::vector<int>& stereo_i,
+                                           const StereoFeatures& j, const std::vector<int>& stereo_j,
+                                           const MatchOptions& options = {});
+
 /// Matches a motion predicts (beyond the paper): each left-right match of pair i, triangulated and
 /// moved into pair j by T_i_j, against the left-right matches of pair j that lie within radius_px
 /// of its projection in both of j's images; of those, the nearest in descriptor distance (left
@@ -70,5 +78,9 @@ std::vector<CircularMatch> circularMatches(const StereoFeatures& i, const Stereo
 std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const StereoCamera& camera_i, const StereoFeatures& j,
                                          const StereoCamera& camera_j, const Pose& T_i_j, double radius_px,
                                          const MatchOptions& options = {});
+std::vector<CircularMatch> guidedMatches(const StereoFeatures& i, const std::vector<int>& stereo_i,
+                                         const StereoCamera& camera_i, const StereoFeatures& j,
+                                         const std::vector<int>& stereo_j, const StereoCamera& camera_j,
+                                         const Pose& T_i_j, double radius_px, const MatchOptions& options = {});
 
 }  // namespace planetary_perception::tube_localization
