@@ -69,9 +69,9 @@ SHARED_DATA ?= $(abspath $(ROOT)/../shared/data)
 SRTM := $(SHARED_DATA)/srtm_indian_peaks_small/SRTMGL3_40.09_-105.55_40.21_-105.35.asc
 FLAT := $(SHARED_DATA)/hydrosheds_fort_worth/dem.tif
 MARSSCAPES := $(SHARED_DATA)/marsscapes_137_1
-# The closed-loop trials with the scale search (README, Toolpoint servoing).
-TRIALS := $(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --jobs $(JOBS) --scale-steps 3 --scale-search on-failure \
-  --scale-criterion hypothesis
+# The closed-loop trials with the servo node's registration settings (README, Toolpoint servoing).
+TRIALS := $(WS)/devel/lib/$(PKG)/toolpoint_servo_trials --jobs $(JOBS)
+CHANGED_LIGHT := --light changed --config $(ROOT)/config/toolpoint_servo_changed_light.yaml
 SKYLINE_EVAL := $(WS)/devel/lib/$(PKG)/skyline_localization_eval --view-horizon-m 20000 --quiet
 bench: build
 	$(WS)/devel/lib/$(PKG)/segmentation_bench --models $(ROOT)/models
@@ -84,10 +84,14 @@ bench: build
 	  echo "toolpoint registration: real VIS-NIR and SRIF multimodal pairs"; \
 	  $(WS)/devel/lib/$(PKG)/toolpoint_registration_eval --vis-nir $(SHARED_DATA)/vis_nir_registration \
 	    --srif $(SHARED_DATA)/srif_multimodal --out $(WS)/bench/toolpoint_registration_real; \
+	  echo "toolpoint registration: the same pairs, SeqSLAM on MIND descriptors"; \
+	  $(WS)/devel/lib/$(PKG)/toolpoint_registration_eval --vis-nir $(SHARED_DATA)/vis_nir_registration \
+	    --srif $(SHARED_DATA)/srif_multimodal --methods seqslam --representation mind \
+	    --out $(WS)/bench/toolpoint_registration_real_mind; \
 	else echo "toolpoint registration on real pairs skipped: no VIS-NIR / SRIF in $(SHARED_DATA)"; fi
 	$(TRIALS) --light ideal --out $(WS)/bench/toolpoint_servo_ideal
-	$(TRIALS) --light changed --crop-factor 1.25 --out $(WS)/bench/toolpoint_servo_changed
-	$(TRIALS) --light changed --crop-factor 1.25 --modality albedo --out $(WS)/bench/toolpoint_servo_changed_albedo
+	$(TRIALS) $(CHANGED_LIGHT) --out $(WS)/bench/toolpoint_servo_changed
+	$(TRIALS) $(CHANGED_LIGHT) --modality albedo --out $(WS)/bench/toolpoint_servo_changed_albedo
 	@if [ -f $(SRTM) ] && [ -f $(FLAT) ]; then \
 	  echo "skyline: SRTM Indian Peaks, $(SKYLINE_QUERIES) rendered queries, exact sky masks"; \
 	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --out $(WS)/bench/skyline_srtm; \

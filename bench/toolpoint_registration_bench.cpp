@@ -1,7 +1,7 @@
 // toolpoint_registration_bench: how fast intra-image SeqSLAM registers a 960 x 720 pair at the
 // paper's parameters (Table 3), on one core and on all, against the paper's direct sum of absolute
 // differences run in the same process; and the feature baselines and the robust default setting
-// (rotation hypotheses, three passes) beside it.
+// (rotation hypotheses, three passes) beside it, each also with the MIND representation.
 #include <cstdio>
 
 #include <opencv2/core/utility.hpp>
@@ -70,9 +70,15 @@ int main(int argc, char** argv) {
     const double slow = run("seqslam direct sad (the paper's), 1 thread", sad, 1);
     std::printf("speed-up of the FFT path over direct SAD on one core: %.0fx\n", slow / one);
   }
+  paper.seqslam.threads = 1;
+  paper.seqslam.representation = "mind";
+  const double mind = run("seqslam mind (8 channels), paper parameters, 1 thread", paper, repeats);
+  std::printf("mind over intensity on one core: %.1fx the time\n", mind / one);
   tp::RegistrationOptions robust;
   robust.seqslam.threads = 1;
   run("seqslam default (3 rotations, 3 passes), 1 thread", robust, repeats);
+  robust.seqslam.representation = "mind";
+  run("seqslam default, mind, 1 thread", robust, repeats);
   for (const char* m : {"sift", "orb", "akaze"}) {
     tp::RegistrationOptions f;
     f.method = m;

@@ -1,5 +1,5 @@
 # The toolpoint servo node (action ~servo_to_target). Values here are the defaults of
-# ToolpointServoConfig, RegistrationOptions (but reference_crop_factor) and ServoOptions (the
+# ToolpointServoConfig, RegistrationOptions (but the crop and the scale search) and ServoOptions (the
 # paper's Tables 3, 5 and 6, ideal light); config/toolpoint_servo_changed_light.yaml has the
 # paper's changed-light settings.
 command_type: pose               # pose: PoseStamped setpoint of the toolpoint in arm_base (toolpoint_setpoint)
@@ -29,9 +29,9 @@ registration:                    # toolpoint image (query) onto the context imag
   rotation_step_deg: 4.0         # [deg]
   reference_crop_factor: 2.0     # > 0 (prior translation known): the reference cropped to this many query footprints about the
                                  # prediction (the library's default is 0)
-  scale_steps: 0                 # the first pass also tries the prior's scale times scale_step^k, |k| <= this
+  scale_steps: 3                 # the first pass also tries the prior's scale times scale_step^k, |k| <= this (library: 0)
   scale_step: 1.2
-  scale_search_on_failure: false # true: the other scales only when the prior's gives no accepted registration, nearest first
+  scale_search_on_failure: true  # true: the other scales only when the prior's gives no accepted registration, nearest first
   max_reference_ratio: 2.5       # the query gets max_dimension_px, the reference the same ratio up to this many times it (1: the paper)
   seqslam:                       # Table 3
     patch_norm_size: 11          # P_size: local patch normalisation window [px]
@@ -44,6 +44,7 @@ registration:                    # toolpoint image (query) onto the context imag
     difference: ssd              # ssd (FFT correlation, fast) | sad (the paper's, direct, slow)
     contrast_invariant: false    # ssd: also match contrast-reversed trajectories (visible against x-ray / infrared)
     representation: intensity    # intensity (the paper) | gradient (smoothed gradient magnitude: edges survive a modality change)
+                                 # | mind (8 channels of local self-similarity: structure, not brightness)
     search_radius_px: 0          # 0: search the whole reference; > 0: within this of the prior's prediction (after the first)
     threads: 1                   # 0 = all cores
   features:                      # sift, orb, akaze
@@ -59,7 +60,7 @@ registration:                    # toolpoint image (query) onto the context imag
     max_rotation_deg: 10.0       # |theta| [deg]
     max_translation_px: 80.0     # the query centre within this of the prior's [px of the context image]
     min_inliers: 6
-    scale_about_hypothesis: false  # with scale_steps: |s - 1| judged against the scale hypothesis, not the prior's scale
+    scale_about_hypothesis: true   # with scale_steps: |s - 1| judged against the scale hypothesis, not the prior's scale
                                    # (false, the library's: against the prior's, the paper's)
 servo:
   gains:                         # Table 5

@@ -3,6 +3,8 @@
 # config/toolpoint_servo.yaml (toolpoint_servo.launch config:=...): only what differs.
 registration:
   method: seqslam
+  reference_crop_factor: 1.25    # a tighter crop about the prediction: under another sun the shading that SeqSLAM matches
+                                 # changes, and fewer look-alike places are left to match (toolpoint_servo_trials)
 servo:
   open_loop: true                # every move from the registration and the field of view, no PID
   stop:

@@ -5,7 +5,7 @@
 // publishes the arm command (toolpoint_setpoint, PoseStamped in arm_base, or toolpoint_twist,
 // TwistStamped in the toolpoint camera frame: command_type), ~registration, ~error and ~overlay.
 // Per iteration a toolpoint image stamped after the last move settled is registered onto the
-// context image (cropped about the ROI and the predicted view), fed to the ServoController, and its
+// context image (the registrar crops it about the predicted view), fed to the ServoController, and its
 // camera move sent as a command; the first registration's prior comes from tf and the distances.
 #include <algorithm>
 #include <chrono>
@@ -291,24 +291,27 @@ class ToolpointServoNode {
         auto image = glue::toMono8OrBgr8(*image_msg);
         if (!image) return stop("toolpoint image on " + image_sub_.getTopic() + ": " + image.error());
         const tp::RegistrationPrior prior = controller.nextPrior();
-        // With scale hypotheses judged against themselves, the view may be up to scale_step^scale_steps
-        // larger than the prior says: the crop holds that view too (about the same centre).
-        tp::Similarity crop_view = prior.query_to_reference;
-        if (cfg_.registration.criteria.scale_about_hypothesis && cfg_.registration.scale_steps > 0) {
-          const cv::Point2d c(0.5 * (run->tool_camera->width() - 1), 0.5 * (run->tool_camera->height() - 1));
-          const cv::Point2d before = crop_view.apply(c);
-          crop_view.scale *= std::pow(cfg_.registration.scale_step, cfg_.registration.scale_steps);
-          const cv::Point2d after = crop_view.apply(c);
-          crop_view.tx += before.x - after.x;
-          crop_view.ty += before.y - after.y;
+        // A prior that knows where the view is lets the registrar crop the context itself, each scale
+        // and rotation hypothesis its own crop (as toolpoint_servo_trials registers); else the node
+        // crops to the region and the predicted view.
+        tp::PixelRect crop{0, 0, run->context.cols, run->context.rows};
+        tp::PixelRect overlay_crop = crop;
+        if (prior.translation_known && cfg_.registration.reference_crop_factor > 0) {
+          const cv::Rect searched =
+              tp::registrationCrop(prior, image->size(), run->context.size(), cfg_.registration.reference_crop_factor);
+          // (empty when the view is predicted off the image: the registration then fails saying so)
+          overlay_crop = {searched.x, searched.y, searched.width, searched.height};
+        } else {
+          const auto cropped = tp::referenceCrop(run->roi, prior.query_to_reference, run->tool_camera->width(),
+                                                 run->tool_camera->height(), cfg_.reference_margin, run->context.cols,
+                                                 run->context.rows);
+          if (!cropped) return stop(cropped.error());
+          overlay_crop = crop = *cropped;
         }
-        const auto crop = tp::referenceCrop(run->roi, crop_view, run->tool_camera->width(), run->tool_camera->height(),
-                                            cfg_.reference_margin, run->context.cols, run->context.rows);
-        if (!crop) return stop(crop.error());
-        const cv::Rect rect(crop->x, crop->y, crop->width, crop->height);
+        const cv::Rect rect(crop.x, crop.y, crop.width, crop.height);
         const auto registration_start = std::chrono::steady_clock::now();
         const tp::Registration registration = tp::toFullReference(
-            registrar_->registerImages(*image, run->context(rect), tp::toCropPrior(prior, *crop)), *crop);
+            registrar_->registerImages(*image, run->context(rect), tp::toCropPrior(prior, crop)), crop);
         activity_.processed(
             std::chrono::duration<double>(std::chrono::steady_clock::now() - registration_start).count(),
             registration.ok());
@@ -327,7 +330,7 @@ class ToolpointServoNode {
         result.iterations = feedback.iteration;
         registration_pub_.publish(feedback.registration);
         error_pub_.publish(feedback.error);
-        publishOverlay(*run, registration, *crop, iteration);
+        publishOverlay(*run, registration, overlay_crop, iteration);
         {
           std::lock_guard<std::mutex> lock(mutex_);
           ++registrations_;
@@ -500,7 +503,9 @@ class ToolpointServoNode {
   ros::Publisher pose_pub_, twist_pub_, registration_pub_, error_pub_;
   std::optional<geometry_msgs::PoseStamped> last_setpoint_;  ///< the running goal's last pose setpoint
   image_transport::Publisher overlay_pub_;
-  tf2_ros::Buffer tf_;
+  // The camera's pose is looked up at the registered image's stamp: a registration whose scale
+  // search fails at every hypothesis can take longer than tf2's default 10 s of history.
+  tf2_ros::Buffer tf_{ros::Duration(120)};
   tf2_ros::TransformListener listener_;
   diagnostic_updater::Updater diagnostics_;
   ros::Timer diagnostics_timer_;

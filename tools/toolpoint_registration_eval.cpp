@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
   cli.option("crop", crop, "reference cropped to this many query footprints around the prior (0 = whole)");
   cli.option("max-dimension", max_dimension, "larger image's largest side after resizing (the paper: 400)");
   cli.option("msac-px", msac_px, "MSAC inlier threshold [px of the resized images]");
-  cli.option("representation", representation, "SeqSLAM image representation: intensity (the paper) or gradient");
+  cli.option("representation", representation, "SeqSLAM image representation: intensity (the paper), gradient or mind");
   cli.option("rotation-search-deg", rotation_search_deg,
              "first pass tries the prior rotation +- multiples of 4 deg up to this");
   cli.flag("contrast-invariant", contrast_invariant, "SeqSLAM also matches reversed contrast");

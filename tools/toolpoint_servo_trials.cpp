@@ -18,6 +18,7 @@
 #include "planetary_perception/toolpoint_servoing/registration.h"
 #include "planetary_perception/toolpoint_servoing/servo.h"
 #include "planetary_perception/toolpoint_servoing/servo_geometry.h"
+#include "planetary_perception/toolpoint_servoing/toolpoint_servo_config.h"
 #include "planetary_perception/world/noise.h"
 #include "planetary_perception/world/simulated_arm.h"
 
@@ -239,11 +240,12 @@ int main(int argc, char** argv) {
   // context image, which the larger working image spans: the toolpoint view, a fraction of it,
   // would get under 200 of the default 400 px, so it gets its own, larger size. Once the prior knows where the view is,
   // the context is cropped to twice its footprint and the query gets max_dimension_px.
-  // As config/toolpoint_servo*.yaml (ToolpointServoConfig): the reference cropped to 2 footprints,
-  // the first prior's translation from the arm (tf); the scale search is an option (README: with it
-  // and a tighter crop under changed light the trials meet their bars, the node does not use it yet).
-  tp::RegistrationOptions registration;
-  double crop_factor = 2.0;
+  // The registration as a servo node's: config/toolpoint_servo.yaml's (ToolpointServoConfig's
+  // defaults), or --config's file over them (as toolpoint_servo.launch loads a config), then the
+  // options given here.
+  tp::RegistrationOptions registration = tp::ToolpointServoConfig{}.registration;
+  std::string config_file;
+  double crop_factor = registration.reference_crop_factor;
   int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
   bool verbose = false, no_context_distance = false;
   pp::CommandLine cli(
@@ -256,6 +258,10 @@ int main(int argc, char** argv) {
       "10 % of the image width of the final view's corners (the paper's Tables 8 and 9), from the arm's\n"
       "geometry. Writes trials.csv into --out and prints a table and a summary line.");
   cli.option("out", out, "output folder", true);
+  cli.option("config", config_file,
+             "a toolpoint servo node config whose registration settings the trials use, over "
+             "config/toolpoint_servo.yaml's (e.g. config/toolpoint_servo_changed_light.yaml); the registration "
+             "options below override it");
   cli.option("trials", trials, "number of trials");
   cli.option("seed", seed, "first trial's seed (trial i uses seed + i)");
   cli.option(
@@ -288,7 +294,7 @@ int main(int argc, char** argv) {
              "the first registration's prior: scale-rotation (where the camera looks unknown: the whole context "
              "image) or tf (also the translation, as the node's prior_translation_from_tf: the context cropped)");
   std::string representation = registration.seqslam.representation;
-  cli.option("representation", representation, "seqslam.representation: intensity or gradient");
+  cli.option("representation", representation, "seqslam.representation: intensity, gradient or mind");
   bool contrast_invariant = registration.seqslam.contrast_invariant;
   cli.flag("contrast-invariant", contrast_invariant, "seqslam.contrast_invariant: also contrast-reversed trajectories");
   cli.option("control", control,
@@ -331,26 +337,34 @@ int main(int argc, char** argv) {
   st.distance_sigma_m = distance_sigma;
   st.verbose = verbose;
   st.context_distance = !no_context_distance;
-  st.registration = registration;
-  st.registration.method = method;
-  st.registration.max_dimension_px = max_dimension;
-  st.first_max_dimension_px = first_max_dimension;
+  try {
+    if (!config_file.empty()) {
+      pp::ConfigReader root = pp::ConfigReader::fromFile(config_file);
+      registration = tp::ToolpointServoConfig::fromConfig(root).registration;
+    }
+  } catch (const pp::ConfigError& e) {
+    return cli.fail(e.what(), 2);
+  }
   if (!(crop_factor >= 0)) return cli.fail("--crop-factor must not be negative", 2);
-  st.registration.reference_crop_factor = crop_factor;
-  st.registration.passes = passes;
-  st.registration.scale_steps = scale_steps;
-  st.registration.scale_step = scale_step;
   if (scale_search != "always" && scale_search != "on-failure")
     return cli.fail("--scale-search must be always or on-failure", 2);
-  st.registration.scale_search_on_failure = scale_search == "on-failure";
   if (scale_criterion != "prior" && scale_criterion != "hypothesis")
     return cli.fail("--scale-criterion must be prior or hypothesis", 2);
-  st.registration.criteria.scale_about_hypothesis = scale_criterion == "hypothesis";
+  st.registration = registration;
+  if (cli.given("method")) st.registration.method = method;
+  if (cli.given("max-dimension")) st.registration.max_dimension_px = max_dimension;
+  if (cli.given("crop-factor")) st.registration.reference_crop_factor = crop_factor;
+  if (cli.given("passes")) st.registration.passes = passes;
+  if (cli.given("scale-steps")) st.registration.scale_steps = scale_steps;
+  if (cli.given("scale-step")) st.registration.scale_step = scale_step;
+  if (cli.given("scale-search")) st.registration.scale_search_on_failure = scale_search == "on-failure";
+  if (cli.given("scale-criterion")) st.registration.criteria.scale_about_hypothesis = scale_criterion == "hypothesis";
+  if (cli.given("representation")) st.registration.seqslam.representation = representation;
+  if (cli.given("contrast-invariant")) st.registration.seqslam.contrast_invariant = contrast_invariant;
+  st.first_max_dimension_px = first_max_dimension;
   if (first_prior != "scale-rotation" && first_prior != "tf")
     return cli.fail("--first-prior must be scale-rotation or tf", 2);
   st.first_translation_known = first_prior == "tf";
-  st.registration.seqslam.representation = representation;
-  st.registration.seqslam.contrast_invariant = contrast_invariant;
   if (const std::string p = st.registration.problem(); !p.empty()) return cli.fail("registration: " + p, 2);
   if (first_max_dimension < 64 || first_max_dimension > 4096)
     return cli.fail("--first-max-dimension must be in [64, 4096]", 2);
@@ -366,16 +380,18 @@ int main(int argc, char** argv) {
   std::printf(
       "toolpoint servo trials: %d, %s light, %s toolpoint camera, %s, %s control, %dx%d, criteria %.0f %% / "
       "%.0f deg / %.0f px; first prior %s, crop factor %.2f, scale steps %d (%s, judged against the %s)\n",
-      trials, light.c_str(), modality.c_str(), method.c_str(), st.servo.open_loop ? "open-loop" : "PID", width, height,
-      100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px, first_prior.c_str(),
-      st.registration.reference_crop_factor, st.registration.scale_steps, scale_search.c_str(),
-      scale_criterion.c_str());
+      trials, light.c_str(), modality.c_str(), st.registration.method.c_str(), st.servo.open_loop ? "open-loop" : "PID",
+      width, height, 100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px,
+      first_prior.c_str(), st.registration.reference_crop_factor, st.registration.scale_steps,
+      st.registration.scale_search_on_failure ? "on-failure" : "always",
+      st.registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior");
   std::vector<Trial> results(static_cast<std::size_t>(trials));
   std::atomic<int> next{0}, done{0};
   std::mutex print_mutex;
   auto worker = [&] {
     for (int i; (i = next++) < trials;) {
-      results[static_cast<std::size_t>(i)] = runTrial(i + 1, static_cast<std::uint64_t>(seed + i), st, method);
+      results[static_cast<std::size_t>(i)] =
+          runTrial(i + 1, static_cast<std::uint64_t>(seed + i), st, st.registration.method);
       std::lock_guard<std::mutex> lock(print_mutex);
       std::fprintf(stderr, "\rtoolpoint_servo_trials: %d/%d", ++done, trials);
     }

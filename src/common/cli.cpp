@@ -109,6 +109,12 @@ std::string CommandLine::usage() const {
   return s.str();
 }
 
+bool CommandLine::given(const std::string& name) const {
+  for (const Option& o : options_)
+    if (o.name == name) return o.seen;
+  return false;
+}
+
 int CommandLine::fail(const std::string& what, int code) const {
   std::fprintf(stderr, "%s: %s\n", program_.c_str(), what.c_str());
   return code;

@@ -86,8 +86,8 @@ std::string RegistrationOptions::problem() const {
     return "seqslam.trajectory_length must be a non-negative multiple of trajectory_points - 1";
   if (q.trajectory_step < 1) return "seqslam.trajectory_step must be >= 1";
   if (q.difference != "ssd" && q.difference != "sad") return "seqslam.difference must be ssd or sad";
-  if (q.representation != "intensity" && q.representation != "gradient")
-    return "seqslam.representation must be intensity or gradient";
+  if (q.representation != "intensity" && q.representation != "gradient" && q.representation != "mind")
+    return "seqslam.representation must be intensity, gradient or mind";
   if (q.search_radius_px < 0) return "seqslam.search_radius_px must be >= 0";
   if (q.threads < 0) return "seqslam.threads must be >= 0";
   if (features.max_features < 10) return "features.max_features must be >= 10";
@@ -106,6 +106,20 @@ std::string RegistrationOptions::problem() const {
   if (!(criteria.max_translation_px > 0)) return "criteria.max_translation_px must be positive";
   if (criteria.min_inliers < 2) return "criteria.min_inliers must be >= 2";
   return "";
+}
+
+cv::Rect registrationCrop(const RegistrationPrior& prior, cv::Size query_size, cv::Size reference_size,
+                          double crop_factor) {
+  const cv::Rect whole(cv::Point(0, 0), reference_size);
+  if (!(crop_factor > 0) || !prior.translation_known) return whole;
+  const Similarity& p = prior.query_to_reference;
+  const double c = std::abs(std::cos(p.rotation_rad)), s = std::abs(std::sin(p.rotation_rad));
+  const cv::Point2d centre = p.apply({0.5 * (query_size.width - 1), 0.5 * (query_size.height - 1)});
+  const double half = 0.5 * crop_factor * p.scale * (c * query_size.width + s * query_size.height);
+  const cv::Rect crop =
+      whole & cv::Rect(static_cast<int>(std::floor(centre.x - half)), static_cast<int>(std::floor(centre.y - half)),
+                       static_cast<int>(std::ceil(2 * half)), static_cast<int>(std::ceil(2 * half)));
+  return crop.width < 32 || crop.height < 32 ? cv::Rect() : crop;
 }
 
 std::unique_ptr<Registrar> makeRegistrar(const RegistrationOptions& options, std::string* error) {
@@ -161,17 +175,9 @@ Result<Prepared> prepare(const cv::Mat& query_in, const cv::Mat& reference_in, c
   if (!(p.scale > 1e-3 && p.scale < 1e3) || !std::isfinite(p.rotation_rad))
     return Result<Prepared>::failure("prior scale must be in (0.001, 1000) and its rotation finite");
 
-  // The reference around the query's predicted footprint, when asked and known.
   const double c = std::abs(std::cos(p.rotation_rad)), s = std::abs(std::sin(p.rotation_rad));
-  cv::Rect crop(0, 0, reference->cols, reference->rows);
-  if (crop_factor > 0 && prior.translation_known) {
-    const cv::Point2d centre = p.apply({0.5 * (query->cols - 1), 0.5 * (query->rows - 1)});
-    const double half = 0.5 * crop_factor * p.scale * (c * query->cols + s * query->rows);
-    crop &= cv::Rect(static_cast<int>(std::floor(centre.x - half)), static_cast<int>(std::floor(centre.y - half)),
-                     static_cast<int>(std::ceil(2 * half)), static_cast<int>(std::ceil(2 * half)));
-    if (crop.width < 32 || crop.height < 32)
-      return Result<Prepared>::failure("the prior puts the query outside the reference");
-  }
+  const cv::Rect crop = registrationCrop(prior, query->size(), reference->size(), crop_factor);
+  if (crop.empty()) return Result<Prepared>::failure("the prior puts the query outside the reference");
   // The query keeps its axes (its trajectories need its whole area); the reference is brought to
   // the query's scale and orientation by the prior's inverse, in a canvas that holds it all. The
   // larger of the two then gets max_dimension pixels.

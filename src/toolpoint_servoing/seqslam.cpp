@@ -29,6 +29,34 @@ cv::Mat patchNormalise(const cv::Mat& image, int size, double min_std, const cv:
   return out;
 }
 
+cv::Mat mindDescriptor(const cv::Mat& image) {
+  CV_Assert(image.type() == CV_32F);
+  constexpr int kShifts[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  cv::Mat padded;
+  cv::copyMakeBorder(image, padded, 1, 1, 1, 1, cv::BORDER_REFLECT);
+  std::vector<cv::Mat> d(8);
+  cv::Mat mean = cv::Mat::zeros(image.size(), CV_32F);
+  for (int i = 0; i < 8; ++i) {
+    const cv::Mat shifted = padded(cv::Rect(1 + kShifts[i][0], 1 + kShifts[i][1], image.cols, image.rows));
+    cv::Mat diff = image - shifted;
+    cv::GaussianBlur(diff.mul(diff), d[i], cv::Size(0, 0), 1.0, 0, cv::BORDER_REFLECT);
+    mean += d[i];
+  }
+  mean /= 8;
+  // A flat patch has V = 0: a floor of a thousandth of the image's mean keeps it finite.
+  cv::max(mean, 1e-3 * cv::mean(mean)[0] + 1e-9, mean);
+  cv::Mat largest(image.size(), CV_32F, cv::Scalar(0));
+  for (cv::Mat& di : d) {
+    cv::divide(di, mean, di, -1.0);
+    cv::exp(di, di);
+    cv::max(largest, di, largest);
+  }
+  for (cv::Mat& di : d) cv::divide(di, largest, di);
+  cv::Mat out;
+  cv::merge(d, out);
+  return out;
+}
+
 namespace {
 
 // A complex buffer FFTW allocated (aligned as its plans expect), seen by OpenCV as CV_32FC2.
@@ -79,10 +107,13 @@ class Fft {
   fftwf_plan forward_, inverse_;
 };
 
+constexpr int kMaxChannels = 8;
+
 // Buffers kept per thread between registrations: a servo registers image after image of one
 // size, and fresh megabyte buffers each time cost page faults that showed up as 15 % of the time.
+// Slots: 0 input, 1 template, 2 its spectrum, 3 the summed product, 4 + c the reference's channel c.
 FftBuffer& scratch(int slot, cv::Size size) {
-  thread_local std::unique_ptr<FftBuffer> buffers[4];
+  thread_local std::unique_ptr<FftBuffer> buffers[4 + kMaxChannels];
   auto& b = buffers[slot];
   if (!b || b->mat().size() != size) b = std::make_unique<FftBuffer>(size);
   return *b;
@@ -155,16 +186,24 @@ bool minimum(const cv::Mat& score, const cv::Rect& window, cv::Point2f* at, floa
   return true;
 }
 
-std::vector<Correspondence> ssd(const cv::Mat& Q, const cv::Mat& R, const Layout& l, const SeqSlamOptions& o,
+std::vector<Correspondence> ssd(const cv::Mat& Q_in, const cv::Mat& R_in, const Layout& l, const SeqSlamOptions& o,
                                 const Similarity* predicted) {
   const int n = static_cast<int>(l.trajectories.size());
   std::vector<Correspondence> found(n);
   std::vector<char> ok(n, 0);
-  // E(x) = sum_k box_s(R^2)(x + o_k): the reference's energy under the q patches, for all trajectories.
+  // Channels add: the squared differences summed over them, each correlated on its own and the
+  // products summed before one inverse transform.
+  std::vector<cv::Mat> Q, R;
+  cv::split(Q_in, Q);
+  cv::split(R_in, R);
+  const int channels = static_cast<int>(R.size());
+  CV_Assert(channels == static_cast<int>(Q.size()) && channels <= kMaxChannels);
+  // E(x) = sum_c sum_k box_s(R_c^2)(x + o_k): the reference's energy under the q patches, for all trajectories.
   // Kept per thread; the workers below see it through this (non-thread_local) reference.
   thread_local cv::Mat squared, integral, energy_buffer;
   cv::Mat& energy = energy_buffer;
-  cv::multiply(R, R, squared);
+  cv::multiply(R[0], R[0], squared);
+  for (int c = 1; c < channels; ++c) cv::accumulateSquare(R[c], squared);
   cv::integral(squared, integral, CV_64F);
   energy.create(l.positions, CV_32F);
   for (int y = 0; y < l.positions.height; ++y)
@@ -177,50 +216,60 @@ std::vector<Correspondence> ssd(const cv::Mat& Q, const cv::Mat& R, const Layout
       }
       energy.at<float>(y, x) = static_cast<float>(e);
     }
-  // The reference's spectrum, once; cyclic correlation is exact at every position that fits.
-  const cv::Size N(cv::getOptimalDFTSize(R.cols), cv::getOptimalDFTSize(R.rows));
+  // The reference's spectra, once; cyclic correlation is exact at every position that fits.
+  const cv::Size N(cv::getOptimalDFTSize(R_in.cols), cv::getOptimalDFTSize(R_in.rows));
   const Fft& fft = Fft::of(N);
-  FftBuffer &spectrum = scratch(0, N), &input = scratch(1, N);
-  input.mat().setTo(cv::Scalar::all(0));
-  for (int y = 0; y < R.rows; ++y) {
-    const float* src = R.ptr<float>(y);
-    cv::Vec2f* dst = input.mat().ptr<cv::Vec2f>(y);
-    for (int x = 0; x < R.cols; ++x) dst[x][0] = src[x];
+  std::vector<FftBuffer*> spectra;
+  FftBuffer& input = scratch(0, N);
+  for (int c = 0; c < channels; ++c) {
+    input.mat().setTo(cv::Scalar::all(0));
+    for (int y = 0; y < R_in.rows; ++y) {
+      const float* src = R[c].ptr<float>(y);
+      cv::Vec2f* dst = input.mat().ptr<cv::Vec2f>(y);
+      for (int x = 0; x < R_in.cols; ++x) dst[x][0] = src[x];
+    }
+    spectra.push_back(&scratch(4 + c, N));
+    fft.forward(input, *spectra.back());
   }
-  fft.forward(input, spectrum);
   const float inverse_n = 1.0f / static_cast<float>(N.area());
 
   // Two trajectories per complex FFT pair: the real and imaginary parts of one template.
   const int pairs = (n + 1) / 2;
   auto work = [&](const cv::Range& range) {
-    FftBuffer &templ = scratch(2, N), &product = scratch(3, N);
+    FftBuffer &templ = scratch(1, N), &transformed = scratch(2, N), &product = scratch(3, N);
     for (int pair = range.start; pair < range.end; ++pair) {
-      templ.mat().setTo(cv::Scalar::all(0));
       double templ_energy[2] = {0, 0};
-      for (int part = 0; part < 2; ++part) {
-        const int t = 2 * pair + part;
-        if (t >= n) break;
-        const cv::Point start = l.trajectories[t].start;
-        for (int k = 0; k < l.q; ++k) {
-          const cv::Mat patch = Q(cv::Rect(start.x - l.half + k * l.d, start.y - l.half + k * l.d, l.s, l.s));
-          templ_energy[part] += patch.dot(patch);
-          for (int y = 0; y < l.s; ++y) {
-            const float* src = patch.ptr<float>(y);
-            cv::Vec2f* dst = templ.mat().ptr<cv::Vec2f>(y + k * l.d) + k * l.d;
-            for (int x = 0; x < l.s; ++x) dst[x][part] += src[x];
+      for (int c = 0; c < channels; ++c) {
+        templ.mat().setTo(cv::Scalar::all(0));
+        for (int part = 0; part < 2; ++part) {
+          const int t = 2 * pair + part;
+          if (t >= n) break;
+          const cv::Point start = l.trajectories[t].start;
+          for (int k = 0; k < l.q; ++k) {
+            const cv::Mat patch = Q[c](cv::Rect(start.x - l.half + k * l.d, start.y - l.half + k * l.d, l.s, l.s));
+            templ_energy[part] += patch.dot(patch);
+            for (int y = 0; y < l.s; ++y) {
+              const float* src = patch.ptr<float>(y);
+              cv::Vec2f* dst = templ.mat().ptr<cv::Vec2f>(y + k * l.d) + k * l.d;
+              for (int x = 0; x < l.s; ++x) dst[x][part] += src[x];
+            }
           }
         }
-      }
-      fft.forward(templ, product);
-      // product = spectrum * conj(product), a loop the compiler vectorises.
-      {
-        const float* a = reinterpret_cast<const float*>(spectrum.data());
-        float* b = reinterpret_cast<float*>(product.data());
-        for (int i = 0, end = 2 * N.area(); i < end; i += 2) {
-          const float re = a[i] * b[i] + a[i + 1] * b[i + 1], im = a[i + 1] * b[i] - a[i] * b[i + 1];
-          b[i] = re;
-          b[i + 1] = im;
-        }
+        fft.forward(templ, transformed);
+        // product (+)= spectrum * conj(transformed), a loop the compiler vectorises.
+        const float* a = reinterpret_cast<const float*>(spectra[c]->data());
+        const float* b = reinterpret_cast<const float*>(transformed.data());
+        float* p = reinterpret_cast<float*>(product.data());
+        if (c == 0)
+          for (int i = 0, end = 2 * N.area(); i < end; i += 2) {
+            p[i] = a[i] * b[i] + a[i + 1] * b[i + 1];
+            p[i + 1] = a[i + 1] * b[i] - a[i] * b[i + 1];
+          }
+        else
+          for (int i = 0, end = 2 * N.area(); i < end; i += 2) {
+            p[i] += a[i] * b[i] + a[i + 1] * b[i + 1];
+            p[i + 1] += a[i + 1] * b[i] - a[i] * b[i + 1];
+          }
       }
       fft.inverse(product, templ);
       for (int part = 0; part < 2; ++part) {
@@ -262,7 +311,7 @@ std::vector<Correspondence> ssd(const cv::Mat& Q, const cv::Mat& R, const Layout
                              ? offsetOf(score(at.x, at.y - 1), b, score(at.x, at.y + 1))
                              : 0.0f;
         found[t] = {cv::Point2f(l.trajectories[t].start), cv::Point2f(at.x + dx + l.half, at.y + dy + l.half),
-                    b / static_cast<float>(l.q * l.s * l.s)};
+                    b / static_cast<float>(l.q * l.s * l.s * channels)};
         ok[t] = 1;
       }
     }
@@ -326,14 +375,17 @@ std::vector<Correspondence> seqslamCorrespondences(const cv::Mat& query, const c
 namespace detail {
 namespace {
 
+// The image SeqSLAM compares: patch-normalised intensity or gradient magnitude, or MIND (already
+// normalised per pixel).
 cv::Mat represent(const cv::Mat& image, const SeqSlamOptions& o) {
-  if (o.representation != "gradient") return image;
+  if (o.representation == "mind") return mindDescriptor(image);
+  if (o.representation != "gradient") return patchNormalise(image, o.patch_norm_size, o.patch_norm_min_std);
   cv::Mat smooth, gx, gy, magnitude;
   cv::GaussianBlur(image, smooth, cv::Size(0, 0), 1.5);
   cv::Sobel(smooth, gx, CV_32F, 1, 0);
   cv::Sobel(smooth, gy, CV_32F, 0, 1);
   cv::magnitude(gx, gy, magnitude);
-  return magnitude;
+  return patchNormalise(magnitude, o.patch_norm_size, o.patch_norm_min_std);
 }
 
 class SeqSlamRegistrar : public CorrespondenceRegistrar {
@@ -343,9 +395,8 @@ class SeqSlamRegistrar : public CorrespondenceRegistrar {
  protected:
   std::vector<Correspondence> correspond(const Prepared& images, bool translation_known) const override {
     const SeqSlamOptions& o = options_.seqslam;
-    const cv::Mat q = patchNormalise(represent(images.query, o), o.patch_norm_size, o.patch_norm_min_std);
-    const cv::Mat r = patchNormalise(represent(images.reference, o), o.patch_norm_size, o.patch_norm_min_std);
-    return seqslamCorrespondences(q, r, o, cv::Mat(), translation_known ? &images.predicted : nullptr);
+    return seqslamCorrespondences(represent(images.query, o), represent(images.reference, o), o, cv::Mat(),
+                                  translation_known ? &images.predicted : nullptr);
   }
 };
 

@@ -29,6 +29,8 @@ class CommandLine {
   /// -1 to go on; 0 after printing --help; 2 after printing an error and the usage.
   int parse(int argc, char** argv);
   const std::vector<std::string>& positional() const { return positional_; }
+  /// After parse: whether --name was on the command line (a value that overrides a config file).
+  bool given(const std::string& name) const;
   /// Prints "<program>: what" on stderr and returns code, for a tool's error exits.
   int fail(const std::string& what, int code) const;
   std::string usage() const;

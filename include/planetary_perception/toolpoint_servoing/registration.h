@@ -85,8 +85,10 @@ struct SeqSlamOptions {
   /// ssd: also match a trajectory whose contrast is reversed (score E - 2 |C|), as between
   /// visible and infrared images where some materials swap dark for bright.
   bool contrast_invariant = false;
-  /// "intensity" (the paper) or "gradient": the magnitude of the smoothed image gradient, which
-  /// keeps edges where materials swap brightness between modalities.
+  /// "intensity" (the paper), "gradient": the magnitude of the smoothed image gradient, which
+  /// keeps edges where materials swap brightness between modalities, or "mind": the modality
+  /// independent neighbourhood descriptor (mindDescriptor), 8 channels of local self-similarity
+  /// that hold where intensities map non-monotonically (visible against thermal).
   std::string representation = "intensity";
   /// 0: the whole reference is searched (the paper); > 0: only within this many resized-image
   /// pixels of where the prior puts each trajectory (needs prior.translation_known).
@@ -167,6 +169,15 @@ class Registrar {
                                       const RegistrationPrior& prior = {}) const = 0;
   virtual std::string name() const = 0;
 };
+
+/// The part of a reference image of reference_size that a registration under this prior uses
+/// (RegistrationOptions::reference_crop_factor): crop_factor times the query's footprint, square,
+/// about where the prior puts the query's centre, clipped to the image; the whole image when
+/// crop_factor is 0 or the prior's translation unknown; empty when under 32 px a side is left.
+/// Each scale or rotation hypothesis gets its own crop, so that a caller holding the whole
+/// reference need not guess what the hypotheses need.
+cv::Rect registrationCrop(const RegistrationPrior& prior, cv::Size query_size, cv::Size reference_size,
+                          double crop_factor);
 
 /// The registrar for options.method; nullptr with *error set when the options are unusable.
 std::unique_ptr<Registrar> makeRegistrar(const RegistrationOptions& options, std::string* error = nullptr);

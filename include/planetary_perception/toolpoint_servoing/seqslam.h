@@ -24,8 +24,17 @@ namespace planetary_perception::toolpoint {
 /// `valid` (CV_8U, optional) is zero become 0.
 cv::Mat patchNormalise(const cv::Mat& image, int size, double min_std, const cv::Mat& valid = cv::Mat());
 
+/// MIND (Heinrich et al., Medical Image Analysis 2012) of a CV_32F image: per pixel and for each of
+/// the 8 neighbours at one pixel, exp(-D / V), D the Gaussian-weighted (sigma 1 px) squared
+/// difference between the image and its shift to that neighbour, V the mean of the 8 D; each pixel's
+/// channels scaled to a maximum of 1. CV_32FC(8). It describes structure, not brightness, so that a
+/// visible and a thermal image of one scene agree (SRIF: 54 and 71 % of 41 px patches matched
+/// within 3 px, against 10 and 8 % for intensity).
+cv::Mat mindDescriptor(const cv::Mat& image);
+
 /// One correspondence per trajectory of the query whose patches all lie in query_valid (CV_8U,
-/// optional) and outside the border; in the pixels of the (already pre-processed) images.
+/// optional) and outside the border; in the pixels of the (already pre-processed) images, CV_32F
+/// or CV_32FC(n) (the squared or absolute differences summed over the channels).
 /// `predicted` (optional) maps query pixels to where the prior expects them in the reference, for
 /// options.search_radius_px > 0.
 std::vector<Correspondence> seqslamCorrespondences(const cv::Mat& query_normalised, const cv::Mat& reference_normalised,

@@ -64,11 +64,17 @@ struct ToolpointServoConfig {
   }
 
  private:
-  /// The library's defaults, but the reference cropped about the predicted view (twice its size):
-  /// SeqSLAM needs the query at full working resolution, which a whole context image would take.
+  /// The library's defaults, but the reference cropped about the predicted view (twice its size:
+  /// SeqSLAM needs the query at full working resolution, which a whole context image would take)
+  /// and, when the prior's scale fails, scale hypotheses 1.2^k (|k| <= 3, nearest first) each
+  /// judged against itself: a distance estimate 0.1 m off at 0.5 m is 20 % of scale (trials: ideal
+  /// light 20 of 20 with it, 13 without).
   static RegistrationOptions defaultRegistration() {
     RegistrationOptions o;
     o.reference_crop_factor = 2.0;
+    o.scale_steps = 3;
+    o.scale_search_on_failure = true;
+    o.criteria.scale_about_hypothesis = true;
     return o;
   }
 
@@ -93,7 +99,7 @@ struct ToolpointServoConfig {
     s.read("trajectory_step", o.seqslam.trajectory_step, inRange(1, 10000));
     s.read("difference", o.seqslam.difference, oneOf({"ssd", "sad"}));
     s.read("contrast_invariant", o.seqslam.contrast_invariant);
-    s.read("representation", o.seqslam.representation, oneOf({"intensity", "gradient"}));
+    s.read("representation", o.seqslam.representation, oneOf({"intensity", "gradient", "mind"}));
     s.read("search_radius_px", o.seqslam.search_radius_px, inRange(0, 100000));
     s.read("threads", o.seqslam.threads, inRange(0, 256));
     ConfigReader ft = g.child("features");

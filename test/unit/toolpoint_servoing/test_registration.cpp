@@ -149,6 +149,46 @@ TEST(SeqSlam, SsdAndSadAgreeOnAShift) {
   EXPECT_EQ(agree, static_cast<int>(fast.size()));
 }
 
+TEST(SeqSlam, MindDescribesStructureNotBrightness) {
+  cv::Mat image;
+  texture(200, 150, 5).convertTo(image, CV_32F, 1.0 / 255);
+  const cv::Mat m = tp::mindDescriptor(image);
+  ASSERT_EQ(m.type(), CV_32FC(8));
+  ASSERT_EQ(m.size(), image.size());
+  double lo, hi;
+  cv::minMaxLoc(m.reshape(1), &lo, &hi);
+  EXPECT_GT(lo, 0.0);
+  EXPECT_NEAR(hi, 1.0, 1e-6);
+  // Contrast and brightness (even reversed) leave it as it is.
+  const cv::Mat other = tp::mindDescriptor(0.9f - 0.3f * image);
+  EXPECT_LT(cv::norm(m, other, cv::NORM_INF), 1e-3);
+}
+
+TEST(Registration, MindRegistersAFoldedModality) {
+  // A modality that maps intensity non-monotonically (dark and bright both become bright), as
+  // materials do between visible and thermal images: intensity SeqSLAM, even contrast-invariant,
+  // loses the pair; MIND keeps it.
+  const cv::Mat reference = texture(600, 450, 4);
+  const tp::Similarity truth{1.05, 3 * M_PI / 180, 40, -25};
+  cv::Mat query = warp(reference, truth.inverse(), cv::Size(480, 360));
+  query.convertTo(query, CV_32F);
+  query = cv::abs(2 * query - 255);
+  query.convertTo(query, CV_8U);
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = {1.03, 2 * M_PI / 180, 0, 0};
+  const auto error = [&](const tp::Registration& r) {
+    return r.ok() ? tp::cornerError(r.query_to_reference.matrix(), truth.matrix(), 480, 360) : 1e9;
+  };
+  auto o = options("seqslam");
+  o.seqslam.contrast_invariant = true;
+  EXPECT_GT(error(tp::makeRegistrar(o)->registerImages(query, reference, prior)), 10.0);
+  o.seqslam.contrast_invariant = false;
+  o.seqslam.representation = "mind";
+  const tp::Registration reg = tp::makeRegistrar(o)->registerImages(query, reference, prior);
+  ASSERT_TRUE(reg.ok()) << reg.message;
+  EXPECT_LT(error(reg), 3.0);
+}
+
 TEST(Registration, BadInputAndOptions) {
   const auto r = tp::makeRegistrar(options("seqslam"));
   const cv::Mat image = texture(100, 100, 5);
@@ -210,6 +250,38 @@ TEST(Registration, ScaleHypothesesOnFailure) {
   EXPECT_LT(good.seconds, reg.seconds);  // the prior's scale was accepted: no other hypothesis tried
 }
 
+TEST(Registration, CropAboutThePrediction) {
+  const cv::Size query(400, 300), reference(1000, 800);
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = {0.5, 0, 400, 300};  // the query's centre at (499.75, 374.75)
+  // Unknown translation or no factor: the whole reference.
+  EXPECT_EQ(tp::registrationCrop(prior, query, reference, 2.0), cv::Rect(0, 0, 1000, 800));
+  prior.translation_known = true;
+  EXPECT_EQ(tp::registrationCrop(prior, query, reference, 0.0), cv::Rect(0, 0, 1000, 800));
+  // Twice the footprint's (turned) width, square, about the predicted centre.
+  const cv::Rect crop = tp::registrationCrop(prior, query, reference, 2.0);
+  EXPECT_EQ(crop.width, 400);
+  EXPECT_EQ(crop.height, 400);
+  EXPECT_NEAR(crop.x + 0.5 * crop.width, 499.75, 1.0);
+  EXPECT_NEAR(crop.y + 0.5 * crop.height, 374.75, 1.0);
+  // A larger scale hypothesis gets a larger crop about the same point; 90 degrees turns it.
+  tp::RegistrationPrior larger = prior;
+  larger.query_to_reference.scale *= 1.2;
+  const cv::Point2d c(0.5 * (query.width - 1), 0.5 * (query.height - 1));
+  const cv::Point2d shift = prior.query_to_reference.apply(c) - larger.query_to_reference.apply(c);
+  larger.query_to_reference.tx += shift.x;
+  larger.query_to_reference.ty += shift.y;
+  EXPECT_TRUE((tp::registrationCrop(larger, query, reference, 2.0) & crop) == crop);
+  tp::RegistrationPrior turned = prior;
+  turned.query_to_reference.rotation_rad = M_PI / 2;
+  EXPECT_NEAR(tp::registrationCrop(turned, query, reference, 2.0).width, 300, 1);
+  // Clipped to the image, empty when (nearly) outside it.
+  prior.query_to_reference.tx = 850;
+  EXPECT_EQ(tp::registrationCrop(prior, query, reference, 2.0).br().x, 1000);
+  prior.query_to_reference.tx = 1200;
+  EXPECT_TRUE(tp::registrationCrop(prior, query, reference, 2.0).empty());
+}
+
 TEST(Registration, SyntheticMultimodalCloseup) {
   world::CloseupConfig c;
   c.target_rotation_deg = 8;
@@ -252,5 +324,27 @@ TEST(Registration, RealVisibleOntoNearInfrared) {
     const tp::Registration reg = tp::makeRegistrar(options("seqslam"))->registerImages(rgb, nir, prior);
     ASSERT_TRUE(reg.ok()) << stem << ": " << reg.message;
     EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, rgb.cols, rgb.rows), 10.0) << stem;
+  }
+}
+
+TEST(Registration, RealVisibleOntoThermalWithMind) {
+  const std::string root = std::string(PP_SHARED_DATA_DIR) + "/srif_multimodal";
+  if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "no SRIF pairs in " << root << " (../shared/data)";
+  auto o = options("seqslam");
+  o.seqslam.representation = "mind";
+  const auto registrar = tp::makeRegistrar(o);
+  for (const std::string set : {"Nighttime", "Optical-Infrared"}) {
+    const std::string stem = root + "/" + set + "/";
+    const cv::Mat a = cv::imread(stem + "pair1_1.jpg"), b = cv::imread(stem + "pair1_2.jpg");
+    std::ifstream in(stem + "gt_1.txt");
+    Eigen::Matrix<double, 2, 3> truth;
+    for (int i = 0; i < 6; ++i) in >> truth(i / 3, i % 3);
+    ASSERT_FALSE(a.empty() || b.empty() || in.fail()) << stem;
+    const tp::Similarity t = tp::Similarity::fromAffine(truth);
+    tp::RegistrationPrior prior;
+    prior.query_to_reference = {t.scale * 1.04, t.rotation_rad - 4 * M_PI / 180, t.tx, t.ty};
+    const tp::Registration reg = registrar->registerImages(a, b, prior);
+    ASSERT_TRUE(reg.ok()) << stem << ": " << reg.message;
+    EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, a.cols, a.rows), 10.0) << stem;
   }
 }
