@@ -48,6 +48,18 @@ tp::RegistrationOptions options(const std::string& method) {
   return o;
 }
 
+// A real pair registered within 10 px from a prior 4 degrees and 4 % off, as the toolpoint case
+// would know it.
+void expectRegisters(const tp::Registrar& registrar, const cv::Mat& query, const cv::Mat& reference,
+                     const Eigen::Matrix<double, 2, 3>& truth, const std::string& what) {
+  const tp::Similarity t = tp::Similarity::fromAffine(truth);
+  tp::RegistrationPrior prior;
+  prior.query_to_reference = {t.scale * 1.04, t.rotation_rad - 4 * M_PI / 180, t.tx, t.ty};
+  const tp::Registration reg = registrar.registerImages(query, reference, prior);
+  ASSERT_TRUE(reg.ok()) << what << ": " << reg.message;
+  EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, query.cols, query.rows), 10.0) << what;
+}
+
 }  // namespace
 
 TEST(Similarity, ComposeInverseAndAffineRoundTrip) {
@@ -303,7 +315,7 @@ TEST(Registration, SyntheticMultimodalCloseup) {
 }
 
 // Real multimodal pairs (RGB onto near-infrared; ../shared/data/vis_nir_registration), a slice:
-// one pair per scene, with a prior 4 degrees and 4 % off as the toolpoint case would know it.
+// one pair per scene.
 TEST(Registration, RealVisibleOntoNearInfrared) {
   const std::string root = std::string(PP_SHARED_DATA_DIR) + "/vis_nir_registration";
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "no VIS-NIR pairs in " << root << " (../shared/data)";
@@ -318,15 +330,12 @@ TEST(Registration, RealVisibleOntoNearInfrared) {
     Eigen::Matrix<double, 2, 3> truth;
     for (int i = 0; i < 6; ++i) numbers >> truth(i / 3, i % 3);
     ASSERT_FALSE(rgb.empty() || nir.empty() || numbers.fail()) << stem;
-    const tp::Similarity t = tp::Similarity::fromAffine(truth);
-    tp::RegistrationPrior prior;
-    prior.query_to_reference = {t.scale * 1.04, t.rotation_rad - 4 * M_PI / 180, t.tx, t.ty};
-    const tp::Registration reg = tp::makeRegistrar(options("seqslam"))->registerImages(rgb, nir, prior);
-    ASSERT_TRUE(reg.ok()) << stem << ": " << reg.message;
-    EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, rgb.cols, rgb.rows), 10.0) << stem;
+    expectRegisters(*tp::makeRegistrar(options("seqslam")), rgb, nir, truth, stem);
   }
 }
 
+// Real SRIF pairs (visible onto thermal at night, optical onto infrared), the first of each set,
+// where intensity SeqSLAM registers few (README): with MIND.
 TEST(Registration, RealVisibleOntoThermalWithMind) {
   const std::string root = std::string(PP_SHARED_DATA_DIR) + "/srif_multimodal";
   if (!std::filesystem::is_directory(root)) GTEST_SKIP() << "no SRIF pairs in " << root << " (../shared/data)";
@@ -340,11 +349,6 @@ TEST(Registration, RealVisibleOntoThermalWithMind) {
     Eigen::Matrix<double, 2, 3> truth;
     for (int i = 0; i < 6; ++i) in >> truth(i / 3, i % 3);
     ASSERT_FALSE(a.empty() || b.empty() || in.fail()) << stem;
-    const tp::Similarity t = tp::Similarity::fromAffine(truth);
-    tp::RegistrationPrior prior;
-    prior.query_to_reference = {t.scale * 1.04, t.rotation_rad - 4 * M_PI / 180, t.tx, t.ty};
-    const tp::Registration reg = registrar->registerImages(a, b, prior);
-    ASSERT_TRUE(reg.ok()) << stem << ": " << reg.message;
-    EXPECT_LT(tp::cornerError(reg.query_to_reference.matrix(), truth, a.cols, a.rows), 10.0) << stem;
+    expectRegisters(*registrar, a, b, truth, stem);
   }
 }
