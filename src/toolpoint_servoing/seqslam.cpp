@@ -193,9 +193,12 @@ std::vector<Correspondence> ssd(const cv::Mat& Q_in, const cv::Mat& R_in, const 
   std::vector<char> ok(n, 0);
   // Channels add: the squared differences summed over them, each correlated on its own and the
   // products summed before one inverse transform.
-  std::vector<cv::Mat> Q, R;
-  cv::split(Q_in, Q);
-  cv::split(R_in, R);
+  const auto planes = [](const cv::Mat& m) {
+    std::vector<cv::Mat> out{m};  // one channel: no copy
+    if (m.channels() > 1) cv::split(m, out);
+    return out;
+  };
+  const std::vector<cv::Mat> Q = planes(Q_in), R = planes(R_in);
   const int channels = static_cast<int>(R.size());
   CV_Assert(channels == static_cast<int>(Q.size()) && channels <= kMaxChannels);
   // E(x) = sum_c sum_k box_s(R_c^2)(x + o_k): the reference's energy under the q patches, for all trajectories.
