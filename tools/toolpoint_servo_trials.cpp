@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "planetary_perception/common/cli.h"
 #include "planetary_perception/toolpoint_servoing/registration.h"
 #include "planetary_perception/toolpoint_servoing/servo.h"
@@ -49,6 +51,7 @@ struct Settings {
   /// (erroneous) context distance estimate (servo_geometry.h's viewGeometry, the node's function).
   bool first_translation_known = false;
   bool verbose = false;
+  std::string views_dir;  ///< non-empty: each trial's context image and registered views are written here
 };
 
 struct Trial {
@@ -198,6 +201,11 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
     trial.render_s += seconds(t0);
     t0 = std::chrono::steady_clock::now();
     const tp::RegistrationPrior prior = controller.nextPrior();
+    if (!st.views_dir.empty()) {
+      const std::string stem = st.views_dir + "/trial" + std::to_string(index);
+      if (controller.iterations() == 0) cv::imwrite(stem + "_context.png", context);
+      cv::imwrite(stem + "_view" + std::to_string(controller.iterations() + 1) + ".png", view);
+    }
     const tp::Registration reg =
         (prior.translation_known ? registrar : first_registrar)->registerImages(view, context, prior);
     trial.registration_s += seconds(t0);
@@ -313,6 +321,10 @@ int main(int argc, char** argv) {
            "distances from the toolpoint's estimate and the commanded moves only, not from the context camera's "
            "estimate and each registration's scale");
   cli.flag("verbose", verbose, "print every servo step on stderr");
+  bool save_views = false;
+  cli.flag("save-views", save_views,
+           "write each trial's context image and every toolpoint view it registered into --out "
+           "(trialN_context.png, trialN_viewK.png), to see what a failed registration saw");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (trials < 1 || seed < 0 || jobs < 1 || max_iterations < 1 || width < 64 || height < 48)
     return cli.fail(
@@ -336,6 +348,7 @@ int main(int argc, char** argv) {
   st.roll_sigma_deg = roll_sigma;
   st.distance_sigma_m = distance_sigma;
   st.verbose = verbose;
+  if (save_views) st.views_dir = out;
   st.context_distance = !no_context_distance;
   try {
     if (!config_file.empty()) {
