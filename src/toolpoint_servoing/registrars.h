@@ -30,7 +30,7 @@ class CorrespondenceRegistrar : public Registrar {
 
  protected:
   virtual std::vector<Correspondence> correspond(const Prepared& images, bool translation_known) const = 0;
-  /// One pass: pre-warped by `working`, judged against the caller's `prior`.
+  /// One pass on grey CV_32F images: pre-warped by `working`, judged against the caller's `prior`.
   Registration registerOnce(const cv::Mat& query, const cv::Mat& reference, const RegistrationPrior& working,
                             const RegistrationPrior& prior) const;
   RegistrationOptions options_;

@@ -165,18 +165,15 @@ cv::Mat resized(const cv::Mat& image, double factor) {
   return out;
 }
 
-Result<Prepared> prepare(const cv::Mat& query_in, const cv::Mat& reference_in, const RegistrationPrior& prior,
+// query and reference: grey CV_32F (toGreyFloat).
+Result<Prepared> prepare(const cv::Mat& query, const cv::Mat& reference, const RegistrationPrior& prior,
                          int max_dimension, double crop_factor, double max_reference_ratio) {
-  auto query = toGreyFloat(query_in, "query");
-  if (!query) return Result<Prepared>::failure(query.error());
-  auto reference = toGreyFloat(reference_in, "reference");
-  if (!reference) return Result<Prepared>::failure(reference.error());
   const Similarity& p = prior.query_to_reference;
   if (!(p.scale > 1e-3 && p.scale < 1e3) || !std::isfinite(p.rotation_rad))
     return Result<Prepared>::failure("prior scale must be in (0.001, 1000) and its rotation finite");
 
   const double c = std::abs(std::cos(p.rotation_rad)), s = std::abs(std::sin(p.rotation_rad));
-  const cv::Rect crop = registrationCrop(prior, query->size(), reference->size(), crop_factor);
+  const cv::Rect crop = registrationCrop(prior, query.size(), reference.size(), crop_factor);
   if (crop.empty()) return Result<Prepared>::failure("the prior puts the query outside the reference");
   // The query keeps its axes (its trajectories need its whole area); the reference is brought to
   // the query's scale and orientation by the prior's inverse, in a canvas that holds it all. The
@@ -185,15 +182,15 @@ Result<Prepared> prepare(const cv::Mat& query_in, const cv::Mat& reference_in, c
   // The query sets the working size (its trajectories are the correspondences), the reference
   // follows by the same ratio up to max_reference_ratio times max_dimension (1: the paper's rule,
   // the larger image gets max_dimension: a close-up would then shrink to few trajectories).
-  const double r = max_dimension / std::max({double(query->cols), double(query->rows), rw / max_reference_ratio,
+  const double r = max_dimension / std::max({double(query.cols), double(query.rows), rw / max_reference_ratio,
                                              rh / max_reference_ratio});
 
   Prepared out;
-  out.query = resized(*query, r);
-  out.query_to_working = {0.5 * (double(out.query.cols) / query->cols + double(out.query.rows) / query->rows), 0, 0, 0};
+  out.query = resized(query, r);
+  out.query_to_working = {0.5 * (double(out.query.cols) / query.cols + double(out.query.rows) / query.rows), 0, 0, 0};
   // Scale first (area-averaged), then rotate about the centre.
   const double f = r / p.scale;
-  const cv::Mat small = resized((*reference)(crop), f);
+  const cv::Mat small = resized(reference(crop), f);
   const Similarity small_from_crop{0.5 * (double(small.cols) / crop.width + double(small.rows) / crop.height), 0, 0, 0};
   const cv::Size canvas(std::max(1, static_cast<int>(std::ceil(r * rw))),
                         std::max(1, static_cast<int>(std::ceil(r * rh))));
@@ -218,10 +215,20 @@ Result<Prepared> prepare(const cv::Mat& query_in, const cv::Mat& reference_in, c
 }
 }  // namespace
 
-Registration CorrespondenceRegistrar::registerImages(const cv::Mat& query, const cv::Mat& reference,
+Registration CorrespondenceRegistrar::registerImages(const cv::Mat& query_in, const cv::Mat& reference_in,
                                                      const RegistrationPrior& prior) const {
   const auto start = std::chrono::steady_clock::now();
   Registration out;
+  out.method = options_.method;
+  // Grey once, for every hypothesis and pass.
+  const auto query_grey = toGreyFloat(query_in, "query");
+  const auto reference_grey = toGreyFloat(reference_in, "reference");
+  if (!query_grey || !reference_grey) {
+    out.message = !query_grey ? query_grey.error() : reference_grey.error();
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;  // kBadInput
+  }
+  const cv::Mat &query = *query_grey, &reference = *reference_grey;
   const int hypotheses = static_cast<int>(std::floor(options_.rotation_search_deg / options_.rotation_step_deg + 1e-9));
   // A hypothesis turns and scales the prior about the query's centre, where the prior puts it
   // (the reference is cropped about that point when the translation is known).
