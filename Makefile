@@ -95,6 +95,9 @@ bench: build
 	@if [ -f $(SRTM) ] && [ -f $(FLAT) ]; then \
 	  echo "skyline: SRTM Indian Peaks, $(SKYLINE_QUERIES) rendered queries, exact sky masks"; \
 	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --out $(WS)/bench/skyline_srtm; \
+	  echo "skyline: the same queries, baseline: the earlier refinement (a panorama rendered at every position)"; \
+	  $(SKYLINE_EVAL) --dem $(SRTM) --queries $(WS)/bench/skyline_srtm/queries --refine-method grid --refine-levels 3 \
+	    --refine-candidates 3 --refine-half 3 --out $(WS)/bench/skyline_srtm_grid; \
 	  echo "skyline: the same, 90-degree camera"; \
 	  $(SKYLINE_EVAL) --dem $(SRTM) --render $(SKYLINE_QUERIES) --seed 2 --hfov-deg 90 --out $(WS)/bench/skyline_srtm_wide; \
 	  echo "skyline: SRTM, 30 of the queries, sky masks from the segmentation model"; \

@@ -50,10 +50,14 @@ matching:
   max_rmse_deg: 1.0              # best RMSE above it: rejected
   min_relief_deg: 1.0            # skyline flatter than this (highest - lowest point): rejected as featureless
   threads: 0                     # 0 = all cores
-refine:                          # refinement beyond the grid: panoramas rendered on the fly about the
-  levels: 3                      # best candidates, on finer and finer grids; 0 = the grid's fix alone
-  candidates: 3                  # best local maxima of the score map refined (the best refined one wins)
-  half: 3                        # each level a (2 half + 1)^2 grid over +-1 spacing of the level before
+refine:                          # refinement beyond the grid, about the best local maxima of the scores
+  method: model                  # model: positions scored on the crest model of one rendered panorama
+                                 # per level; grid: a panorama rendered at every position
+  levels: 4                      # levels, each a third of the span before; 0 = the grid's fix alone
+  candidates: 24                 # seeds: best local maxima of the score map (the best refined one wins)
+  finalists: 4                   # model: the seeds best after the first level go on to the others
+  half: 9                        # each level a (2 half + 1)^2 grid of positions
   reach: 2.0                     # the first level spans +-reach grid spacings about its seed
+  max_ambiguity: 0.6             # refined fix: RMSE / best refined seed's beyond the ambiguity radius above it: rejected
   min_skyline_range_m: 1000.0    # median skyline range under this: rejected (near terrain); 0 = no test
-  threads: 0                     # renders in parallel; 0 = all cores
+  threads: 0                     # seeds (model) or renders (grid) in parallel; 0 = all cores

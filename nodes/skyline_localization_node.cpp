@@ -131,8 +131,8 @@ class SkylineLocalizationNode {
                                         ? "tf " + cfg_.gravity_frame + " -> the image's frame"
                                         : "the camera_pitch_deg and camera_roll_deg parameters";
     const std::string refinement = cfg_.refine.levels > 0
-                                       ? "refinement " + std::to_string(cfg_.refine.levels) + " levels about " +
-                                             std::to_string(cfg_.refine.candidates) + " candidate(s)"
+                                       ? cfg_.refine.method + " refinement, " + std::to_string(cfg_.refine.levels) +
+                                             " levels about " + std::to_string(cfg_.refine.candidates) + " candidate(s)"
                                        : "no refinement";
     ROS_INFO(
         "skyline_localization: DEM %s (%dx%d at %g m), database %s (%d candidates, %d valid), sky from %s (%s), "

@@ -131,9 +131,14 @@ int main(int argc, char** argv) {
   cli.option("view-horizon-m", render.view_horizon_m, "farthest terrain rendered [m]");
   cli.option("camera-height-m", render.camera_height_m, "camera above the ground [m] (queries and database)");
   cli.flag("curvature", curvature, "lower far terrain by the planet's curvature");
+  cli.option("refine-method", refine.method, "local refinement: model (crest models) or grid (rendered grids)");
   cli.option("refine-levels", refine.levels, "local refinement levels beyond the grid (0: none)");
   cli.option("refine-candidates", refine.candidates, "best grid candidates refined");
+  cli.option("refine-finalists", refine.finalists, "model refinement: seeds refined beyond the first level");
+  cli.option("refine-half", refine.half, "refinement: (2 half + 1)^2 positions per level");
   cli.option("refine-reach", refine.reach, "first refinement level's half-span [grid spacings]");
+  cli.option("refine-max-ambiguity", refine.max_ambiguity,
+             "acceptance of a refined fix: largest RMSE / refined runner-up RMSE");
   cli.option("max-ambiguity", mo.max_ambiguity, "acceptance: largest RMSE / runner-up RMSE");
   cli.option("max-rmse-deg", mo.max_rmse_deg, "acceptance: largest RMSE [deg]");
   cli.option("source-crs", load.source_crs, "CRS of a DEM that carries none: auto, metric or e.g. EPSG:4326");
@@ -210,7 +215,8 @@ int main(int argc, char** argv) {
   std::ofstream csv(out + "/report.csv");
   csv << "query,x_m,y_m,heading_deg,distinctive,median_range_m,relief_deg,points,mean_confidence,accepted,est_x_m,est_"
          "y_m,est_heading_deg,"
-         "position_error_m,position_error_cells,heading_error_deg,rmse_deg,ambiguity,spread_m,mask_iou,message\n";
+         "position_error_m,position_error_cells,heading_error_deg,rmse_deg,truth_rmse_deg,truth_best_heading_error_deg,"
+         "sigma_position_m,sigma_heading_deg,ambiguity,spread_m,mask_iou,message\n";
   int n = 0, accepted = 0, within = 0, within_accepted = 0, heading_ok = 0;
   int distinctive_n = 0, distinctive_within = 0, distinctive_heading = 0, distinctive_accepted = 0;
   std::vector<double> heading_errors, position_errors, seconds;
@@ -252,6 +258,21 @@ int main(int argc, char** argv) {
         distinctive = median_range >= distinctive_range && relief >= distinctive_relief;
       }
     }
+    // The objective at the truth: a truth RMSE under the fix's means the search missed a better
+    // pose; above it, the skyline itself prefers the wrong one (ambiguity or model error).
+    double truth_rmse = NAN, truth_heading_error = NAN;
+    if (dem && !sky->points.empty()) {
+      sk::CandidateGrid at_truth;
+      at_truth.centre_x_m = q.x_m, at_truth.centre_y_m = q.y_m, at_truth.span_x_m = at_truth.span_y_m = 0;
+      sk::BuildOptions one;
+      one.threads = 1, one.progress = false;
+      if (const auto truth_db = sk::buildDatabase(*dem, at_truth, render, one)) {
+        const sk::SkylineMatcher at(*truth_db, mo);
+        truth_rmse = at.rmseAt(*sky, 0, q.heading_deg * kDeg) / kDeg;
+        if (const sk::SkylineFix best = at.match(*sky); best.valid)
+          truth_heading_error = std::abs(std::remainder(best.heading_rad - q.heading_deg * kDeg, 2 * M_PI)) / kDeg;
+      }
+    }
     ++n;
     if (fix.valid) {
       heading_errors.push_back(dh);
@@ -286,10 +307,13 @@ int main(int argc, char** argv) {
     std::replace(message.begin(), message.end(), ',', ';');
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%s,%.2f,%.2f,%.3f,%d,%.0f,%.2f,%d,%.3f,%d,%.2f,%.2f,%.3f,%.2f,%.2f,%.3f,%.4f,%.3f,%.1f,%.4f,%s\n",
+                  "%s,%.2f,%.2f,%.3f,%d,%.0f,%.2f,%d,%.3f,%d,%.2f,%.2f,%.3f,%.2f,%.2f,%.3f,%.4f,%.4f,%.3f,%.2f,%.4f,%."
+                  "3f,%.1f,%.4f,%s\n",
                   name, q.x_m, q.y_m, q.heading_deg, distinctive ? 1 : 0, median_range, relief, fix.points,
                   fix.mean_confidence, fix.accepted ? 1 : 0, fix.position.x(), fix.position.y(), fix.heading_rad / kDeg,
-                  dpos, cells, dh, fix.rmse_rad / kDeg, fix.ambiguity, fix.spread_m, iou, message.c_str());
+                  dpos, cells, dh, fix.rmse_rad / kDeg, truth_rmse, truth_heading_error,
+                  std::sqrt(fix.covariance(0, 0) + fix.covariance(1, 1)), std::sqrt(fix.covariance(2, 2)) / kDeg,
+                  fix.ambiguity, fix.spread_m, iou, message.c_str());
     csv << line;
     if (!quiet)
       std::printf("%s: %s; error %.0f m (%.1f cells), heading %.3f deg\n", name, fix.message.c_str(), dpos, cells, dh);

@@ -188,7 +188,7 @@ TEST(SkylineLocalizationNode, AQueryIsLocalizedWithinOneCellOnFixPoseAndScoreMap
   EXPECT_LE(fix->score, fix->second_score);
   EXPECT_NEAR(fix->ambiguity, fix->score / fix->second_score, 1e-9);
   EXPECT_GE(fix->processing_time_s, 0.0);
-  // Refined beyond the grid (refine/levels 3 by default), with the range of the matched skyline.
+  // Refined beyond the grid (refine/levels 4 by default), with the range of the matched skyline.
   EXPECT_NE(fix->message.find("refined about"), std::string::npos) << fix->message;
   double min_skyline_range_m = 0;
   ros::NodeHandle("~").getParam("min_skyline_range_m", min_skyline_range_m);

@@ -145,10 +145,13 @@ TEST(ShippedConfigs, SkylineLocalizationFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(matching.max_rmse_deg);
   PP_EXPECT_DEFAULT(matching.min_relief_deg);
   PP_EXPECT_DEFAULT(matching.threads);
+  PP_EXPECT_DEFAULT(refine.method);
   PP_EXPECT_DEFAULT(refine.levels);
   PP_EXPECT_DEFAULT(refine.candidates);
+  PP_EXPECT_DEFAULT(refine.finalists);
   PP_EXPECT_DEFAULT(refine.half);
   PP_EXPECT_DEFAULT(refine.reach);
+  PP_EXPECT_DEFAULT(refine.max_ambiguity);
   PP_EXPECT_DEFAULT(refine.min_skyline_range_m);
   PP_EXPECT_DEFAULT(refine.threads);
 #undef PP_EXPECT_DEFAULT

@@ -77,14 +77,25 @@ class SkylineMatcher {
   std::vector<float> coarse_spectra_;  // per candidate: DFT (CCS) of R and of R^2, 2 * coarse_bins_ floats
 };
 
-/// Local refinement beyond the grid: panoramas rendered on the fly on finer and finer grids about
-/// the best candidates, since a skyline's features shift in azimuth by (offset / range): 50 m off a
-/// grid point is a degree of heading on a ridge 3 km away.
+/// Local refinement beyond the grid, since a skyline's features shift in azimuth by (offset /
+/// range): 50 m off a grid point is a degree of heading on a ridge 3 km away. About each of the
+/// best local maxima of the score map, levels of (2 half + 1)^2 positions over +-reach grid
+/// spacings, then a third of the span before, each level about the best so far. `model` (the
+/// default) scores those positions on a crest model: the terrain points on which a rendered
+/// panorama's horizon lies, seen from each position (no DEM march, so the search can be dense),
+/// and renders one panorama per level at the model's best to keep the true best; every seed gets
+/// the first level, the best `finalists` the others. `grid` renders a panorama at every position
+/// (each next level over +-1 spacing of the level before).
 struct RefineOptions {
-  int candidates = 3;  ///< best local maxima of the score map refined (the best refined one wins)
-  int levels = 3;      ///< each level: a (2 half + 1)^2 grid spanning +-1 spacing of the level before
-  int half = 3;        ///< 7 x 7 per level; level spacing = previous / half
-  double reach = 2.0;  ///< the first level spans +-reach grid spacings about its seed
+  std::string method = "model";  ///< model or grid
+  int candidates = 24;           ///< best local maxima of the score map refined (the best refined one wins)
+  int finalists = 4;             ///< model: the seeds best after the first level that go on to the others
+  int levels = 4;                ///< 0 = no refinement
+  int half = 9;                  ///< (2 half + 1)^2 positions per level
+  double reach = 2.0;            ///< the first level spans +-reach grid spacings about its seed
+  /// A refined fix is rejected when its RMSE over the best refined seed's beyond the ambiguity
+  /// radius exceeds this (stricter than the grid's: refined, the true basin reaches its floor).
+  double max_ambiguity = 0.6;
   /// Skylines whose median range (seen from the refined fix) is shorter are rejected: near terrain
   /// moves across the view with every metre, so it cannot place the camera (0: no test).
   double min_skyline_range_m = 1000;

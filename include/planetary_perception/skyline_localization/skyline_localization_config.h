@@ -90,10 +90,13 @@ struct SkylineLocalizationConfig {
     m.read("threads", c.matching.threads, inRange(0, 256));
     if (const std::string why = c.matching.problem(); !why.empty()) m.fail("coarse_factor", why);
     ConfigReader f = r.child("refine");
+    f.read("method", c.refine.method, oneOf({"model", "grid"}));
     f.read("levels", c.refine.levels, inRange(0, 6));
-    f.read("candidates", c.refine.candidates, inRange(1, 20));
-    f.read("half", c.refine.half, inRange(1, 10));
+    f.read("candidates", c.refine.candidates, inRange(1, 100));
+    f.read("finalists", c.refine.finalists, inRange(1, 100));
+    f.read("half", c.refine.half, inRange(1, 20));
     f.read("reach", c.refine.reach, inRange(0.1, 10.0));
+    f.read("max_ambiguity", c.refine.max_ambiguity, inRange(0.0, 1.0));
     f.read("min_skyline_range_m", c.refine.min_skyline_range_m, nonNegative<double>());
     f.read("threads", c.refine.threads, inRange(0, 256));
     return c;

@@ -95,16 +95,36 @@ TEST(Matching, RefinementBeyondTheGridRecoversAnOffGridPositionAndItsHeading) {
   const sk::SkylineFix fine = sk::refineFix(coarse, sky, w.db, w.dem, matcher.options(), ro);
   ASSERT_TRUE(fine.valid);
   // The grid alone is a cell off in position and off in heading by the parallax of the offset.
-  EXPECT_LT((fine.position - p).norm(), 15) << fine.message;
+  EXPECT_LT((fine.position - p).norm(), 5) << fine.message;
   EXPECT_LT((fine.position - p).norm(), (coarse.position - p).norm());
-  EXPECT_NEAR(fine.heading_rad / kDeg, heading, 0.3) << fine.message;
+  EXPECT_NEAR(fine.heading_rad / kDeg, heading, 0.05) << fine.message;
   EXPECT_LT(fine.rmse_rad, coarse.rmse_rad);
   EXPECT_GT(fine.median_range_m, 0);
   EXPECT_LT(fine.covariance(0, 0), coarse.covariance(0, 0));
+  EXPECT_TRUE(fine.accepted) << fine.message;
+  // The earlier method, a panorama rendered at every position, gets there less closely.
+  ro.method = "grid", ro.levels = 3, ro.candidates = 3, ro.half = 3;
+  const sk::SkylineFix grid = sk::refineFix(coarse, sky, w.db, w.dem, matcher.options(), ro);
+  ASSERT_TRUE(grid.valid);
+  EXPECT_LT((grid.position - p).norm(), 15) << grid.message;
+  EXPECT_NEAR(grid.heading_rad / kDeg, heading, 0.3) << grid.message;
+  EXPECT_LE(fine.rmse_rad, grid.rmse_rad);
   // Rejected when near terrain is demanded to be farther than this skyline is.
+  ro = {};
   ro.min_skyline_range_m = 1e6;
   const sk::SkylineFix near = sk::refineFix(coarse, sky, w.db, w.dem, matcher.options(), ro);
   EXPECT_FALSE(near.accepted);
+  EXPECT_NE(near.message.find("near terrain"), std::string::npos) << near.message;
+}
+
+TEST(Matching, RefinementOptionsAreChecked) {
+  sk::RefineOptions ro;
+  EXPECT_EQ(ro.problem(), "");
+  ro.method = "simplex";
+  EXPECT_NE(ro.problem().find("method"), std::string::npos);
+  ro = {};
+  ro.finalists = 0;
+  EXPECT_NE(ro.problem().find("finalists"), std::string::npos);
 }
 
 TEST(Matching, FlatTerrainGivesAnAmbiguousRejectedFix) {
