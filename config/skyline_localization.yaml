@@ -53,7 +53,7 @@ matching:
 refine:                          # refinement beyond the grid, about the best local maxima of the scores
   method: model                  # model: positions scored on the crest model of one rendered panorama
                                  # per level; grid: a panorama rendered at every position
-  levels: 4                      # levels, each a third of the span before; 0 = the grid's fix alone
+  levels: 4                      # levels (model: each a third of the span before); 0 = the grid's fix alone
   candidates: 24                 # seeds: best local maxima of the score map (the best refined one wins)
   finalists: 4                   # model: the seeds best after the first level go on to the others
   half: 9                        # each level a (2 half + 1)^2 grid of positions
