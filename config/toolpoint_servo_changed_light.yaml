@@ -5,6 +5,9 @@ registration:
   method: seqslam
   reference_crop_factor: 1.25    # a tighter crop about the prediction: under another sun the shading that SeqSLAM matches
                                  # changes, and fewer look-alike places are left to match (toolpoint_servo_trials)
+  seqslam:
+    patch_norm_size: 241         # normalise over most of the 400 px image, not 11 px: another sun turns the fine relief
+    patch_size: 81               # shading, the large albedo patches stay; larger patches see more of them (trials below)
 servo:
   open_loop: true                # every move from the registration and the field of view, no PID
   stop:
