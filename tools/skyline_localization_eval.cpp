@@ -308,13 +308,13 @@ int main(int argc, char** argv) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "%s,%.2f,%.2f,%.3f,%d,%.0f,%.2f,%d,%.3f,%d,%.2f,%.2f,%.3f,%.2f,%.2f,%.3f,%.4f,%.4f,%.3f,%.2f,%.4f,%."
-                  "3f,%.1f,%.4f,%s\n",
+                  "3f,%.1f,%.4f,",
                   name, q.x_m, q.y_m, q.heading_deg, distinctive ? 1 : 0, median_range, relief, fix.points,
                   fix.mean_confidence, fix.accepted ? 1 : 0, fix.position.x(), fix.position.y(), fix.heading_rad / kDeg,
                   dpos, cells, dh, fix.rmse_rad / kDeg, truth_rmse, truth_heading_error,
                   std::sqrt(fix.covariance(0, 0) + fix.covariance(1, 1)), std::sqrt(fix.covariance(2, 2)) / kDeg,
-                  fix.ambiguity, fix.spread_m, iou, message.c_str());
-    csv << line;
+                  fix.ambiguity, fix.spread_m, iou);
+    csv << line << message << '\n';  // the message apart: a long one must not truncate the line
     if (!quiet)
       std::printf("%s: %s; error %.0f m (%.1f cells), heading %.3f deg\n", name, fix.message.c_str(), dpos, cells, dh);
   }
