@@ -2,5 +2,9 @@
 # model:=.../models/sky_terrain.onnx config:=.../config/segmentation_sky.yaml).
 masks:
   - {class: sky, threshold: 0.5, min_blob_px: 200}
+# Sky only where it reaches the image's top row (the model's YAML names sky top_connected):
+# over-exposed ground the network takes for sky is dropped. false for a camera rolled so far
+# that the sky meets a side edge only.
+top_connected: true
 publish_overlay: true
 overlay_alpha: 0.45

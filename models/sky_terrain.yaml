@@ -6,6 +6,10 @@ input: greyscale [0, 1], 1x1xHxW
 stride:
 - 32
 - 32
+# Added after training (the script writes it for sky_terrain since; the scores below are the
+# network's alone): sky is kept only where it reaches the image's top row (models/README.md).
+top_connected:
+- sky
 input_width: 306
 command: train_segmentation.py --task sky_terrain --data /tmp/ppdata/horizons_train
   --test /tmp/ppdata/horizons_unseen --test /work/shared/data/marsscapes_137_1 --input-width

@@ -28,7 +28,7 @@ def _same(kernel):
 
 
 class Table1Net(nn.Module):
-    def __init__(self, classes=3, scale=0.5, width=1.0, skips=True, context=True, dilations=(2,)):
+    def __init__(self, classes=3, scale=0.5, width=1.0, skips=True, context=True, dilations=(2,), refine=0):
         super().__init__()
         if scale not in TABLE1:
             raise ValueError(f"scale {scale} not in {sorted(TABLE1)}")
@@ -63,11 +63,21 @@ class Table1Net(nn.Module):
         if context:
             self.ctx = nn.ModuleList([nn.Conv2d(f3, f3, 3, padding=1)] +
                                      [nn.Conv2d(f3, f3, 3, padding=d, dilation=d) for d in dilations])
+        # Full-resolution refinement (`refine` filters, 0: none): the deconvolutions paint 4x6-pixel
+        # cells at best, coarser than a tube's width and a rock's outline; two 3x3 convolutions on
+        # the image and one 3x3 on them with the coarse logits redraw the edges (a residual on the
+        # logits; at 4 filters about 370 multiply-adds per pixel, 28 % more inference time).
+        self.refine = refine
+        if refine:
+            self.fine = nn.Sequential(nn.Conv2d(1, refine, 3, padding=1), nn.ReLU(),
+                                      nn.Conv2d(refine, refine, 3, padding=1), nn.ReLU())
+            self.head = nn.Conv2d(refine + classes, classes, 3, padding=1)
         # Per-class logit offsets added before the softmax at export (the prior correction of a
         # network trained with 1 / N_k weights); zero while training.
         self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
 
     def logits(self, x):
+        image = x
         p1 = self.pool(self.relu(self.conv1(self.pad1(x))))
         p2 = self.pool(self.relu(self.conv2(self.pad2(p1))))
         p3 = self.pool(self.relu(self.conv3(self.pad3(p2))))
@@ -82,6 +92,8 @@ class Table1Net(nn.Module):
         y = self.deconv3(self.relu(self.deconv2(y)))
         if self.skips:
             y = y + self.skip1(p1)
+        if self.refine:
+            y = y + self.head(torch.cat([y, self.fine(image)], 1))
         return y
 
     def forward(self, x):

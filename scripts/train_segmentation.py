@@ -35,7 +35,9 @@ from segmentation_models import SkyNet, Table1Net, export_onnx  # noqa: E402
 IGNORE = 255
 TASKS = {
     "rock_sand_tube": {"classes": ["sand", "rock", "tube"]},
-    "sky_terrain": {"classes": ["terrain", "sky"]},
+    # top_connected: classes kept only where they reach the image's top row (the C++ Segmenter
+    # applies the same after the network, from the model's YAML).
+    "sky_terrain": {"classes": ["terrain", "sky"], "top_connected": ["sky"]},
 }
 # AI4Mars mask values: 0 soil, 1 bedrock, 2 sand, 3 big rock, 255 unlabelled.
 AI4MARS_TO_LABEL = {0: 0, 1: 1, 2: 0, 3: 1}
@@ -182,7 +184,23 @@ def scores(cm):
     return out
 
 
-def evaluate(model, val, classes, loss_fn, prior=None):
+def predict(logits, classes, top_connected=()):
+    """Labels of one image's logits (C x H x W); a top_connected class is kept only in the regions
+    that reach the top row, elsewhere the next best class wins (as the C++ Segmenter's
+    keepTopConnected)."""
+    pred = logits.argmax(0).numpy()
+    for name in top_connected:
+        k = classes.index(name)
+        ids = cv2.connectedComponents((pred == k).astype(np.uint8), connectivity=8)[1]
+        cut = (ids > 0) & ~np.isin(ids, ids[0])
+        if cut.any():
+            others = logits.clone()
+            others[k] = -np.inf
+            pred = np.where(cut, others.argmax(0).numpy(), pred)
+    return pred
+
+
+def evaluate(model, val, classes, loss_fn, top_connected=(), prior=None):
     """Confusion matrices (all, and per data source) and the mean validation loss, whole images."""
     n = len(classes)
     cms = {"all": np.zeros((n, n), np.int64)}
@@ -192,7 +210,7 @@ def evaluate(model, val, classes, loss_fn, prior=None):
         loss += float(loss_fn(logits[None], torch.tensor(labels)[None]))
         if prior is not None:
             logits = logits + torch.tensor(prior, dtype=torch.float32)[:, None, None]
-        cm = confusion(logits.argmax(0).numpy().ravel(), labels.ravel(), n)
+        cm = confusion(predict(logits, classes, top_connected).ravel(), labels.ravel(), n)
         cms["all"] += cm
         cms[kind] = cms.get(kind, np.zeros((n, n), np.int64)) + cm
     return cms, loss / max(len(val), 1)
@@ -208,6 +226,9 @@ def main():
     p.add_argument("--data", action="append", default=[], required=True,
                    help="labelled folder for training and validation (repeatable): world capture dataset, "
                         "world_horizon_views, AI4Mars, MarsScapes")
+    p.add_argument("--val", action="append", default=[],
+                   help="labelled folder scored every epoch and weighed in the choice of the best epoch like the held-out "
+                        "fold, never trained on (repeatable; e.g. real images too few to train on)")
     p.add_argument("--test", action="append", default=[], help="labelled folder scored after training only (repeatable)")
     p.add_argument("--repeat-real", type=int, default=2, help="times each real (AI4Mars, MarsScapes) image is seen per epoch")
     p.add_argument("--input-width", type=int, default=612,
@@ -219,10 +240,14 @@ def main():
     p.add_argument("--no-context", action="store_true", help="without the context block (with --no-skips: Table 1 exactly)")
     p.add_argument("--context-dilations", default="2",
                    help="dilations of the context block's convolutions after its first, comma-separated")
+    p.add_argument("--refine", type=int, default=0,
+                   help="filters of a full-resolution refinement after the rock network's last deconvolution (0: none)")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many optimiser steps (tests)")
     p.add_argument("--batch", type=int, default=4)
     p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--lr-schedule", choices=("constant", "cosine"), default="constant",
+                   help="cosine: the rate falls to zero along a cosine over --epochs (settles a noisy optimum)")
     p.add_argument("--folds", type=int, default=8, help="k of the k-fold split (the paper's 8)")
     p.add_argument("--fold", type=int, default=0, help="held-out fold")
     p.add_argument("--patience", type=int, default=10, help="epochs without a better accuracy before stopping")
@@ -255,7 +280,7 @@ def main():
 
     folders = [folder_samples(folder) for folder in a.data]
     model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context,
-                       dilations=dilations) if a.task == "rock_sand_tube"
+                       dilations=dilations, refine=a.refine) if a.task == "rock_sand_tube"
              else SkyNet(len(classes), max(4, int(16 * a.width * 4))))
     sh, sw = model.stride
     if ch % sh or cw % sw:
@@ -270,11 +295,16 @@ def main():
     if not train or not val:
         raise SystemExit("need labelled images for both training and validation (more images, or fewer --folds)")
     train += [t for t in train if t[2] != "world" for _ in range(max(0, a.repeat_real - 1))]
+    extra_val = {os.path.basename(os.path.normpath(f)): [load(item, a.task, a.input_width) for item in folder_samples(f)]
+                 for f in a.val}
     counts = np.bincount(np.concatenate([l[l != IGNORE].ravel() for _, l, _ in train]), minlength=len(classes))
     weights = 1.0 / np.maximum(counts, 1)  # Eq. 4: 1 / N_k
     weights = weights / weights.sum() * len(classes)
     loss_fn = torch.nn.CrossEntropyLoss(weight=torch.tensor(weights, dtype=torch.float32), ignore_index=IGNORE)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
+    schedule = (torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=a.epochs) if a.lr_schedule == "cosine"
+                else None)
+    top = TASKS[a.task].get("top_connected", [])
     rare = classes.index("tube") if "tube" in classes else None
     sky = classes.index("sky") if "sky" in classes else None
     print(f"{a.task}: {len(train)} training images, {len(val)} validation, classes {classes}, "
@@ -299,18 +329,26 @@ def main():
             steps += 1
             if a.max_steps and steps >= a.max_steps:
                 break
+        if schedule is not None:
+            schedule.step()
         model.eval()
+        # The epoch is chosen on the network's own labels; top_connected is scored after training.
         cms, val_loss = evaluate(model, val, classes, loss_fn)
         per_class = scores(cms["all"])
         accuracy = float(np.mean([s["accuracy"] for s in per_class]))
+        # The best epoch: the mean of the held-out fold's accuracy and each --val folder's.
+        extra = {name: evaluate(model, items, classes, loss_fn)[0]["all"] for name, items in extra_val.items()}
+        criterion = float(np.mean([accuracy] + [np.mean([s["accuracy"] for s in scores(cm)]) for cm in extra.values()]))
         entry = dict(epoch=epoch, train_loss=total / max(seen, 1), val_loss=val_loss, accuracy=accuracy,
+                     criterion=criterion,
                      confusion=cms["all"].tolist(), classes={c: s for c, s in zip(classes, per_class)},
                      iou_by_source={k: [round(s["iou"], 4) for s in scores(cm)] for k, cm in cms.items()},
-                     seconds=round(time.time() - t0, 1))
+                     iou_by_val_folder={k: [round(s["iou"], 4) for s in scores(cm)] for k, cm in extra.items()},
+                     seconds=round(time.time() - t0, 1), lr=opt.param_groups[0]["lr"])
         log.append(entry)
         print(json.dumps(entry), flush=True)
-        if accuracy > best:
-            best, best_epoch, stale = accuracy, epoch, 0
+        if criterion > best:
+            best, best_epoch, stale = criterion, epoch, 0
             best_state = {k: v.clone() for k, v in model.state_dict().items()}
         else:
             stale += 1
@@ -331,7 +369,7 @@ def main():
         n = len(classes)
         cms = {"all": np.zeros((n, n), np.int64)}
         for logits, labels, kind in cached:
-            cm = confusion((logits + offsets).argmax(0).numpy().ravel(), labels.ravel(), n)
+            cm = confusion(predict(logits + offsets, classes, top).ravel(), labels.ravel(), n)
             cms["all"] += cm
             cms[kind] = cms.get(kind, np.zeros((n, n), np.int64)) + cm
         return mean_iou(cms["all"]), cms
@@ -360,14 +398,16 @@ def main():
     tests = {}
     for folder in a.test:
         tcms, _ = evaluate(model, [load(item, a.task, a.input_width) for item in folder_samples(folder)], classes,
-                           loss_fn, prior)
+                           loss_fn, top, prior)
         tests[os.path.basename(os.path.normpath(folder))] = summary(tcms["all"])
         print(f"test {folder}: {tests[os.path.basename(os.path.normpath(folder))]}", flush=True)
 
     meta = dict(task=a.task, classes=classes, input="greyscale [0, 1], 1x1xHxW", stride=[sh, sw],
+                top_connected=top,
                 input_width=a.input_width, command=" ".join(os.path.basename(v) if v == sys.argv[0] else v
                                                             for v in sys.argv),
-                seed=a.seed, folds=a.folds, fold=a.fold % a.folds, best_epoch=best_epoch, epochs_run=len(log),
+                val_folders=list(extra_val), seed=a.seed, folds=a.folds, fold=a.fold % a.folds,
+                best_epoch=best_epoch, epochs_run=len(log),
                 prior_exponents={c: float(e) for c, e in zip(classes, exponents)},
                 validation={k: summary(cm) for k, cm in cms.items()}, test=tests,
                 training_images=len(train), validation_images=len(val))

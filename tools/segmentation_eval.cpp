@@ -19,6 +19,7 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   std::string model, data, overlays;
   int max_images = 0, folds = 1, fold = 0;
+  bool raw = false;
   pp::CommandLine cli("segmentation_eval",
                       "Scores a segmentation model (ONNX + YAML) on a labelled folder: a capture dataset of the\n"
                       "synthetic world (index.yaml), world_horizon_views (index.csv image,labels), AI4Mars\n"
@@ -31,10 +32,12 @@ int main(int argc, char** argv) {
   cli.option("max-images", max_images, "score at most this many images (0: all)");
   cli.option("folds", folds, "with --fold: score only one fold, as the training script splits a folder");
   cli.option("fold", fold, "the fold to score (0 .. folds - 1)");
+  cli.flag("raw", raw, "the network alone: without the model's top_connected classes (sky reaching the top row)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   auto segmenter = seg::Segmenter::load(model);
   if (!segmenter) return fail(segmenter.error(), 2);
+  segmenter.value().setTopConnected(!raw);
   auto listed = seg::labelledFolder(data, folds, fold);
   if (!listed) return fail(listed.error(), 2);
   std::vector<seg::LabelledImage> items = *listed;

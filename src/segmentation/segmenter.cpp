@@ -1,6 +1,8 @@
 #include "planetary_perception/segmentation/segmenter.h"
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgproc.hpp>
@@ -22,10 +24,13 @@ Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
     s.stride_ = cv::Size(stride[1], stride[0]);
     if (meta["input_width"]) s.input_width_ = meta["input_width"].as<int>();
     if (s.input_width_ < 0) return R::failure(meta_path + ": input_width must be >= 0 (0: the image's own width)");
+    if (meta["top_connected"]) s.top_connected_ = meta["top_connected"].as<std::vector<std::string>>();
   } catch (const YAML::Exception& e) {
     return R::failure(meta_path + ": cannot read the model's classes and stride (" + e.msg + ")");
   }
   if (s.classes_.size() < 2) return R::failure(meta_path + ": a model needs at least two classes");
+  for (const std::string& name : s.top_connected_)
+    if (s.classIndex(name) < 0) return R::failure(meta_path + ": top_connected names '" + name + "', not a class");
   try {
     s.net_ = cv::dnn::readNetFromONNX(onnx_path);
   } catch (const cv::Exception& e) {
@@ -101,7 +106,35 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
     result.probabilities[c].copyTo(best, better);
     result.labels.setTo(static_cast<int>(c), better);
   }
+  if (apply_top_connected_)
+    for (const std::string& name : top_connected_) keepTopConnected(result, classIndex(name));
   return R::success(std::move(result));
+}
+
+void Segmenter::keepTopConnected(Output& output, int class_index) {
+  cv::Mat ids;
+  const int n = cv::connectedComponents(output.labels == class_index, ids, 8, CV_32S);
+  std::vector<bool> keep(static_cast<std::size_t>(n), false);
+  for (int x = 0; x < ids.cols; ++x) keep[static_cast<std::size_t>(ids.at<int>(0, x))] = true;
+  const int classes = static_cast<int>(output.probabilities.size());
+  for (int y = 0; y < ids.rows; ++y) {
+    const int* id = ids.ptr<int>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      if (id[x] == 0 || keep[static_cast<std::size_t>(id[x])]) continue;
+      // The class is impossible here: its probability goes to the others in proportion.
+      float& p = output.probabilities[static_cast<std::size_t>(class_index)].at<float>(y, x);
+      const float rest = 1.0f - p;
+      p = 0;
+      int best = -1;
+      for (int c = 0; c < classes; ++c) {
+        if (c == class_index) continue;
+        float& q = output.probabilities[static_cast<std::size_t>(c)].at<float>(y, x);
+        q = rest > 0 ? q / rest : 1.0f / static_cast<float>(classes - 1);
+        if (best < 0 || q > output.probabilities[static_cast<std::size_t>(best)].at<float>(y, x)) best = c;
+      }
+      output.labels.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(best);
+    }
+  }
 }
 
 cv::Mat Segmenter::mask(const Output& output, int class_index, double threshold, int min_blob_px) {

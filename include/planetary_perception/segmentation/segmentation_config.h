@@ -16,6 +16,9 @@ struct SegmentationConfig {
   };
   std::string model;            ///< ONNX file (with its YAML beside it)
   std::vector<MaskSpec> masks;  ///< one mono8 0/255 mask topic per entry: mask_<class>
+  /// Keep the model's top_connected classes (its YAML: sky) only where they reach the image's top
+  /// row; false: the network's labels alone (a camera rolled so far that the sky meets a side edge only).
+  bool top_connected = true;
   bool publish_overlay = true;  ///< colour overlay for rviz
   double overlay_alpha = 0.45;  ///< weight of the class colours in the overlay
 
@@ -29,6 +32,7 @@ struct SegmentationConfig {
       m.read("min_blob_px", spec.min_blob_px, nonNegative<int>());
       c.masks.push_back(spec);
     }
+    r.read("top_connected", c.top_connected);
     r.read("publish_overlay", c.publish_overlay);
     r.read("overlay_alpha", c.overlay_alpha, inRange(0.0, 1.0));
     return c;

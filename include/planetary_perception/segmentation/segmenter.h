@@ -31,8 +31,20 @@ class Segmenter {
   /// Any size, mono8, bgr8 or CV_32FC1 in [0, 1]: resized to the model's working width (its
   /// input_width, which keeps objects at the scale the network learnt), padded by reflection to
   /// the network's stride, and the probabilities cropped and resized back to the image's size.
-  /// Fails on an empty image or another type.
+  /// Fails on an empty image or another type. Classes the model's YAML lists as top_connected
+  /// (sky) are kept only where they connect to the image's top row (see keepTopConnected).
   Result<Output> run(const cv::Mat& image);
+
+  /// Relabels the connected regions of class_index that do not reach the image's top row with
+  /// their most probable other class, that class's probability moved to the others. A sky seen
+  /// from a rover lies above the terrain and meets the top edge (unless the camera is rolled so
+  /// far that the sky meets a side edge only); an over-exposed patch of ground that the network
+  /// took for sky does not.
+  static void keepTopConnected(Output& output, int class_index);
+
+  /// Applies the model's top_connected classes in run() (default), or not (the network alone).
+  void setTopConnected(bool apply) { apply_top_connected_ = apply; }
+  const std::vector<std::string>& topConnected() const { return top_connected_; }
 
   /// Pixels whose probability of class_index is at least threshold (0/255), without connected
   /// blobs smaller than min_blob_px.
@@ -54,6 +66,8 @@ class Segmenter {
   std::vector<std::string> classes_;
   cv::Size stride_{1, 1};  ///< width, height multiples the input needs
   int input_width_ = 0;
+  std::vector<std::string> top_connected_;  ///< classes that must reach the top row
+  bool apply_top_connected_ = true;
   std::string path_;
 };
 

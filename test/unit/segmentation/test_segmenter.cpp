@@ -105,6 +105,32 @@ TEST(Segmenter, RunsTheSkyTerrainNetworkTheScriptTrains) {
   cv::minMaxLoc(out->probabilities[0] + out->probabilities[1], &lo, &hi);
   EXPECT_NEAR(lo, 1.0, 1e-4);
   EXPECT_NEAR(hi, 1.0, 1e-4);
+  // The script's YAML names sky top_connected: every sky region reaches the top row.
+  EXPECT_EQ(seg->topConnected(), (std::vector<std::string>{"sky"}));
+  cv::Mat ids, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(out->labels == 1, ids, stats, centroids, 8);
+  for (int i = 1; i < n; ++i) EXPECT_EQ(stats.at<int>(i, cv::CC_STAT_TOP), 0) << "sky region " << i;
+}
+
+TEST(Segmenter, KeepsATopConnectedClassOnlyWhereItReachesTheTopRow) {
+  // Three classes; class 1 (sky) is a band from the top row and a floating patch below it.
+  Segmenter::Output out;
+  cv::Mat p0(30, 40, CV_32F, cv::Scalar(0.2)), p1(30, 40, CV_32F, cv::Scalar(0.1)), p2(30, 40, CV_32F, cv::Scalar(0.7));
+  for (const cv::Rect& r : {cv::Rect(0, 0, 40, 8), cv::Rect(10, 15, 6, 6)}) {
+    p1(r).setTo(0.6), p0(r).setTo(0.1), p2(r).setTo(0.3);
+  }
+  p0(cv::Rect(10, 15, 3, 6)).setTo(0.35), p2(cv::Rect(10, 15, 3, 6)).setTo(0.05);  // there class 0 comes next
+  out.probabilities = {p0, p1, p2};
+  out.labels = cv::Mat(30, 40, CV_8UC1, cv::Scalar(2));
+  out.labels(cv::Rect(0, 0, 40, 8)).setTo(1), out.labels(cv::Rect(10, 15, 6, 6)).setTo(1);
+  Segmenter::keepTopConnected(out, 1);
+  EXPECT_EQ(cv::countNonZero(out.labels == 1), 40 * 8);  // the band stays
+  EXPECT_EQ(out.labels.at<std::uint8_t>(17, 11), 0);     // the patch: its next best class
+  EXPECT_EQ(out.labels.at<std::uint8_t>(17, 14), 2);
+  EXPECT_FLOAT_EQ(out.probabilities[1].at<float>(17, 14), 0.0f);
+  EXPECT_NEAR(out.probabilities[0].at<float>(17, 14) + out.probabilities[2].at<float>(17, 14), 1.0, 1e-6);
+  EXPECT_NEAR(out.probabilities[2].at<float>(17, 14), 0.75, 1e-6);  // 0.3 / (1 - 0.6)
+  EXPECT_FLOAT_EQ(out.probabilities[1].at<float>(3, 3), 0.6f);
 }
 
 TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {
@@ -130,6 +156,12 @@ TEST(Segmenter, RefusesBadModelsNamingTheFile) {
   ASSERT_FALSE(two.ok());
   EXPECT_NE(two.error().find("3 outputs per pixel"), std::string::npos) << two.error();
   EXPECT_NE(two.error().find("2 classes"), std::string::npos) << two.error();
+  // top_connected naming a class the model does not have.
+  fs::copy_file(kModel, dir + "/top.onnx", fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/top.yaml") << "classes: [sand, rock, tube]\nstride: [16, 24]\ntop_connected: [sky]\n";
+  const auto top = Segmenter::load(dir + "/top.onnx");
+  ASSERT_FALSE(top.ok());
+  EXPECT_NE(top.error().find("top_connected names 'sky'"), std::string::npos) << top.error();
   // Not ONNX at all.
   std::ofstream(dir + "/junk.onnx") << "not a network";
   std::ofstream(dir + "/junk.yaml") << "classes: [a, b]\nstride: [8, 8]\n";

@@ -95,4 +95,11 @@ TEST(ShippedModels, SkyTerrainOnTheRealMarsScapesPanorama) {
   if (!fs::exists(data)) GTEST_SKIP() << data << " is absent: the real-image check is skipped";
   Shipped m = load("sky_terrain");
   expectScores(m.seg, folder(data), m.meta["test"]["marsscapes_137_1"]["iou"], 0.01, "MarsScapes 137_1");
+  // Keeping only the sky that reaches the top row drops ground taken for sky, never real sky.
+  ASSERT_EQ(m.seg.topConnected(), (std::vector<std::string>{"sky"}));
+  const Confusion kept = score(m.seg, folder(data));
+  m.seg.setTopConnected(false);
+  const Confusion raw = score(m.seg, folder(data));
+  std::printf("MarsScapes 137_1: IoU sky %.4f top-connected, %.4f the network alone\n", kept.iou(1), raw.iou(1));
+  EXPECT_GT(kept.iou(1), raw.iou(1));
 }
