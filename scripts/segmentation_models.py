@@ -77,7 +77,6 @@ class Table1Net(nn.Module):
         self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
 
     def logits(self, x):
-        image = x
         p1 = self.pool(self.relu(self.conv1(self.pad1(x))))
         p2 = self.pool(self.relu(self.conv2(self.pad2(p1))))
         p3 = self.pool(self.relu(self.conv3(self.pad3(p2))))
@@ -93,7 +92,7 @@ class Table1Net(nn.Module):
         if self.skips:
             y = y + self.skip1(p1)
         if self.refine:
-            y = y + self.head(torch.cat([y, self.fine(image)], 1))
+            y = y + self.head(torch.cat([y, self.fine(x)], 1))
         return y
 
     def forward(self, x):

@@ -112,11 +112,12 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
 }
 
 void Segmenter::keepTopConnected(Output& output, int class_index) {
+  const int classes = static_cast<int>(output.probabilities.size());
+  if (class_index < 0 || class_index >= classes || output.labels.empty()) return;  // nothing to keep
   cv::Mat ids;
   const int n = cv::connectedComponents(output.labels == class_index, ids, 8, CV_32S);
   std::vector<bool> keep(static_cast<std::size_t>(n), false);
   for (int x = 0; x < ids.cols; ++x) keep[static_cast<std::size_t>(ids.at<int>(0, x))] = true;
-  const int classes = static_cast<int>(output.probabilities.size());
   for (int y = 0; y < ids.rows; ++y) {
     const int* id = ids.ptr<int>(y);
     for (int x = 0; x < ids.cols; ++x) {

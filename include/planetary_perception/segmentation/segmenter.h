@@ -39,7 +39,7 @@ class Segmenter {
   /// their most probable other class, that class's probability moved to the others. A sky seen
   /// from a rover lies above the terrain and meets the top edge (unless the camera is rolled so
   /// far that the sky meets a side edge only); an over-exposed patch of ground that the network
-  /// took for sky does not.
+  /// took for sky does not. An index that names no class leaves the output as it is.
   static void keepTopConnected(Output& output, int class_index);
 
   /// Applies the model's top_connected classes in run() (default), or not (the network alone).
