@@ -20,8 +20,13 @@ features:
   max_features: 4000
   contrast_threshold: 0.02
   mask_erode_px: 2
-  preprocess: none               # none | clahe | local_contrast (neither helped, see the README)
+  preprocess: none               # none | clahe | local_contrast | log_highpass (see the README)
   local_sigma_px: 8.0
+light_channel:                   # a second feature channel against a change of light (the README)
+  enabled: true
+  preprocess: log_highpass       # clahe | local_contrast | log_highpass
+  local_sigma_px: 2.0
+  below_inliers: 30              # tried when the plain features' motion has fewer inliers
 matching:
   ratio: 0.9
   max_row_diff_px: 1.0
@@ -34,4 +39,4 @@ motion:
   huber_px: 1.0
   seed: 1
   guided_radii_px: [9.0, 3.0]    # guided passes after the circular matches' motion; []: the paper's alone
-  seeded_min_inliers: 12         # too few circular matches may seed them, kept with this many inliers; 0: never
+  seeded_min_inliers: 10         # too few circular matches may seed them, kept with this many inliers; 0: never

@@ -24,6 +24,8 @@ uint32 reference_features                   # same for the reference left image
 uint32 circular_matches                     # four-way matches that close the circle (Eq. 6)
 uint32 guided_matches                       # matches the first motion predicts (guided passes, beyond
                                             # the paper), which the result comes from; 0: not used
+bool light_channel                          # the matches are of the light channel's features (log
+                                            # high-pass, beyond the paper), tried when the plain ones were weak
 uint32 inliers                              # RANSAC inliers kept for refinement
 float64 reprojection_rms_px                 # RMS reprojection error of the inliers after refinement [px]
 float64 processing_time_s                   # wall time from receiving the pair to this result [s]

@@ -306,8 +306,9 @@ class TubeLocalizationNode {
       msg.tubes.push_back(tp);
     }
     msg.fetch_features = static_cast<std::uint32_t>(loc->fetch_features.left.keypoints.size());
-    msg.reference_features =
-        static_cast<std::uint32_t>(localizer_->referenceFeatures(loc->reference).left.keypoints.size());
+    msg.reference_features = static_cast<std::uint32_t>(
+        localizer_->referenceFeatures(loc->reference, loc->motion.light_channel).left.keypoints.size());
+    msg.light_channel = loc->motion.light_channel;
     msg.circular_matches = static_cast<std::uint32_t>(loc->motion.circular_matches);
     msg.guided_matches = loc->motion.guided ? static_cast<std::uint32_t>(loc->motion.matches) : 0;
     msg.inliers = static_cast<std::uint32_t>(loc->motion.inliers);
@@ -321,7 +322,7 @@ class TubeLocalizationNode {
     else
       std::snprintf(summary, sizeof summary, ": %d inliers of %d circular matches, rms %.2f px, %zu references tried",
                     loc->motion.inliers, loc->motion.matches, loc->motion.rms_px, loc->attempts.size());
-    msg.message = "localized against " + ref.id + summary;
+    msg.message = "localized against " + ref.id + summary + (loc->motion.light_channel ? ", light channel" : "");
     msg.processing_time_s = (ros::WallTime::now() - start).toSec();
     result_pub_.publish(msg);
     for (const auto& t : msg.tubes)
@@ -384,7 +385,7 @@ class TubeLocalizationNode {
     cv::Mat canvas(h, a.cols + b.cols, CV_8UC3, cv::Scalar::all(0));
     a.copyTo(canvas(cv::Rect(0, 0, a.cols, a.rows)));
     b.copyTo(canvas(cv::Rect(a.cols, 0, b.cols, b.rows)));
-    const auto& fr = localizer_->referenceFeatures(loc.reference);
+    const auto& fr = localizer_->referenceFeatures(loc.reference, loc.motion.light_channel);
     for (const int k : loc.motion.inlier_matches) {
       const auto& m = loc.matches[k];
       const cv::Point2f p = fr.left.keypoints[m.left_i].pt;

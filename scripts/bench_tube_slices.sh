@@ -1,13 +1,14 @@
 #!/bin/bash
 # The tube-localization slices of the README: renders the world's capture grids they need (once,
 # about 4 minutes on 2 cores) and runs tube_localization_eval on each slice, with the guided
-# passes (the default) and with the paper's method alone (--paper). One CSV per run in --out.
+# passes and light channel (the default) and with the paper's method alone (--paper). One CSV per
+# run in --out.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 bin="$here/.ws/devel/lib/planetary_perception"
 out="$here/.ws/bench" jobs=$(nproc)
 usage() {
-  sed -n '2,4p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
   echo "usage: $0 [--bin DIR (.ws/devel/lib/planetary_perception)] [--out DIR (.ws/bench)] [--jobs N (nproc)]"
 }
 while [ $# -gt 0 ]; do
@@ -29,6 +30,8 @@ render() {  # folder, then world_capture_grid options
 }
 render "${grid}_a" --densities dense --angles 60,70,80,90,100,110,120 --lights all
 render "${grid}_l" --densities dense --angles 60,90,120 --distances 1 --heights 1.6 --rigs grasshopper
+# The same for another scene, which the light channel's window was not chosen on.
+render "${grid}_l7" --seed 7 --densities dense --angles 60,90,120 --distances 1 --heights 1.6 --rigs grasshopper
 render "${grid}_w" --distances 1 --heights 1.6 --lights all --rigs grasshopper
 render "${grid}_c" --densities dense --angles 60,90,120 --conditions clean,tube_half_buried,tube_buried,dusty \
   --distances 1 --heights 1.6 --lights all --rigs grasshopper
@@ -47,6 +50,7 @@ for mode in guided paper; do
   run sparse_60_120 --data "${grid}_w" --densities sparse --angles 60,70,80,90,100,110,120 --vary angle
   run sparse_0_180 --data "${grid}_w" --densities sparse --vary angle
   run lights --data "${grid}_l" --vary light
+  run lights_seed7 --data "${grid}_l7" --vary light
   run distances --data "${grid}_a" --angles 60,90,120 --vary distance
   run heights --data "${grid}_a" --angles 60,90,120 --vary height
   run rigs --data "${grid}_a" --angles 60,90,120 --vary rig

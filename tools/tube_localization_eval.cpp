@@ -92,22 +92,30 @@ int main(int argc, char** argv) {
   tl::MatchOptions mo;
   tl::MotionOptions so;
   cli.option("contrast", fo.contrast_threshold, "SIFT contrast threshold");
-  cli.option("preprocess", fo.preprocess, "before SIFT: none, clahe or local_contrast");
-  cli.option("local-sigma", fo.local_sigma_px, "local_contrast window [px]");
+  cli.option("preprocess", fo.preprocess, "before SIFT: none, clahe, local_contrast or log_highpass");
+  cli.option("local-sigma", fo.local_sigma_px, "local_contrast and log_highpass window [px]");
   cli.option("ratio", mo.ratio, "Lowe's ratio on every matching leg");
   cli.option("inlier-px", so.inlier_px, "RANSAC inlier threshold [px]");
   cli.option("guided-radii", so.guided_radii_px, "radii of the guided passes after the circular matches' motion [px]");
   cli.option("seeded-min-inliers", so.seeded_min_inliers,
              "guided inliers a motion seeded by too few circular matches needs (0: no seeding)");
+  tl::LightChannelOptions lc;
+  bool no_light = false;
+  cli.option("light-sigma", lc.local_sigma_px, "the light channel's log_highpass window [px]");
+  cli.option("light-below-inliers", lc.below_inliers, "try the light channel below this many inliers");
+  cli.flag("no-light-channel", no_light, "plain features only");
   bool paper = false;
-  cli.flag("paper", paper, "the paper's method alone: circular matches, no guided passes");
+  cli.flag("paper", paper, "the paper's method alone: circular matches, no guided passes, no light channel");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   pp::keepFreedMemory();  // SIFT's scale space, reused from image to image
   if (paper) so.guided_radii_px.clear();
+  lc.enabled = !no_light && !paper;
+  if (!(lc.local_sigma_px > 0)) return cli.fail("--light-sigma must be positive", 2);
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
   if (!(max_mm > 0)) return cli.fail("--max-mm must be positive", 2);
-  if (fo.preprocess != "none" && fo.preprocess != "clahe" && fo.preprocess != "local_contrast")
-    return cli.fail("--preprocess must be none, clahe or local_contrast", 2);
+  if (fo.preprocess != "none" && fo.preprocess != "clahe" && fo.preprocess != "local_contrast" &&
+      fo.preprocess != "log_highpass")
+    return cli.fail("--preprocess must be none, clahe, local_contrast or log_highpass", 2);
   for (const auto& v : vary)
     if (std::find(kFields.begin(), kFields.end(), v) == kFields.end())
       return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig, condition", 2);
@@ -161,7 +169,7 @@ int main(int argc, char** argv) {
     for (std::size_t p = 0; p < pairs.size(); ++p)
       if (static_cast<int>(p % shard.second) == shard.first) mine.push_back(pairs[p]);
     // Features once per capture of this shard's pairs.
-    std::map<const Capture*, tl::StereoFeatures> features;
+    std::map<const Capture*, tl::StereoFeatures> features, light;
     for (const auto& [i, j] : mine) features[i], features[j];
     for (auto& [c, f] : features) {
       const cv::Mat l = cv::imread(ds->path(c->left), cv::IMREAD_UNCHANGED);
@@ -173,6 +181,8 @@ int main(int argc, char** argv) {
       if (l.empty() || r.empty() || ll.empty() || lr.empty())
         return cli.fail(c->id + ": cannot read its images and labels (rock masks)", 1);
       f = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock, fo);
+      if (lc.enabled)
+        light[c] = tl::detectStereoFeatures(l, r, ll == pp::labels::kRock, lr == pp::labels::kRock, lc.features(fo));
     }
     results.resize(mine.size());
     std::atomic<std::size_t> next{0};
@@ -188,8 +198,15 @@ int main(int argc, char** argv) {
         tl::PairResult& row = results[p];
         row.reference = i->id, row.query = j->id;
         std::vector<tl::CircularMatch> matches;
-        const auto m = tl::matchAndEstimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), mo, so, &matches);
+        auto m = tl::matchAndEstimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), mo, so, &matches);
+        if (lc.wanted(m)) {
+          std::vector<tl::CircularMatch> light_matches;
+          m = tl::preferLightChannel(std::move(m), tl::matchAndEstimateMotion(*cam_i, light.at(i), *cam_j, light.at(j),
+                                                                              mo, so, &light_matches));
+          if (m && m->light_channel) matches = std::move(light_matches);
+        }
         row.matches = static_cast<int>(matches.size());
+        row.light_channel = m && m->light_channel;
         if (m) {
           const auto& scene = ds->scene(*j);  // the tube where the query sees it
           const auto e = pp::tubeErrorFromEstimate(i->T_map_cam, j->T_map_cam, m->T_i_j, scene.T_map_tube);
@@ -253,12 +270,13 @@ int main(int argc, char** argv) {
     }
   }
 
-  int successes = 0;
+  int successes = 0, from_light = 0;
   double worst = 0;
   std::string worst_pair;
   for (const auto& r : results) {
     if (!r.success) continue;
     ++successes;
+    from_light += r.light_channel;
     if (r.translation_mm > worst) worst = r.translation_mm, worst_pair = r.reference + " -> " + r.query;
   }
   std::printf(
@@ -266,6 +284,7 @@ int main(int argc, char** argv) {
       results.size(), shard.second > 1 ? (" (shard " + shard_text + ")").c_str() : "", successes,
       results.empty() ? 0.0 : 100.0 * successes / results.size(), worst, worst_pair.empty() ? "" : " (",
       worst_pair.c_str(), worst_pair.empty() ? "" : ")");
+  if (from_light) std::printf("tube_localization_eval: %d of the successes from the light channel\n", from_light);
   // Does the covariance flag the bad fits? Errors over their predicted 1-sigma.
   std::vector<double> z;
   int beyond = 0;

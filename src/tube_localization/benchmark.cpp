@@ -43,18 +43,23 @@ std::string quoted(const std::string& s) {
 /// The header before the sigma column (files of earlier runs).
 const char* const kHeaderWithoutSigma =
     "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,reason";
+/// The header before the channel column.
+const char* const kHeaderWithoutChannel =
+    "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,tube_sigma_mm,reason";
 
 }  // namespace
 
 std::string pairCsvHeader() {
-  return "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,tube_sigma_mm,reason";
+  return "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,tube_sigma_mm,channel,"
+         "reason";
 }
 
 std::string toCsvLine(const PairResult& r) {
   char numbers[200];
   std::snprintf(numbers, sizeof numbers, "%d,%d,%d,%.4f,%.4f,%.4f,%.4f", r.success ? 1 : 0, r.matches, r.inliers,
                 r.rms_px, r.translation_mm, r.rotation_deg, r.sigma_mm);
-  return r.reference + "," + r.query + "," + numbers + "," + quoted(r.reason);
+  return r.reference + "," + r.query + "," + numbers + "," + (r.light_channel ? "light" : "plain") + "," +
+         quoted(r.reason);
 }
 
 Result<std::vector<PairResult>> readPairCsv(const std::string& path) {
@@ -62,9 +67,10 @@ Result<std::vector<PairResult>> readPairCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) return R::failure(path + ": cannot read");
   std::string line;
-  if (!std::getline(in, line) || (line != pairCsvHeader() && line != kHeaderWithoutSigma))
+  if (!std::getline(in, line) ||
+      (line != pairCsvHeader() && line != kHeaderWithoutChannel && line != kHeaderWithoutSigma))
     return R::failure(path + ": line 1 is not the header '" + pairCsvHeader() + "'");
-  const std::size_t fields = line == pairCsvHeader() ? 10 : 9;
+  const std::size_t fields = line == pairCsvHeader() ? 11 : line == kHeaderWithoutChannel ? 10 : 9;
   std::vector<PairResult> rows;
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
@@ -76,7 +82,11 @@ Result<std::vector<PairResult>> readPairCsv(const std::string& path) {
       r.success = std::stoi(f[2]) != 0;
       r.matches = std::stoi(f[3]), r.inliers = std::stoi(f[4]);
       r.rms_px = std::stod(f[5]), r.translation_mm = std::stod(f[6]), r.rotation_deg = std::stod(f[7]);
-      if (fields == 10) r.sigma_mm = std::stod(f[8]);
+      if (fields >= 10) r.sigma_mm = std::stod(f[8]);
+      if (fields == 11) {
+        if (f[9] != "plain" && f[9] != "light") throw std::invalid_argument("channel '" + f[9] + "'");
+        r.light_channel = f[9] == "light";
+      }
       r.reason = f.back();
     } catch (const std::exception& e) {
       return R::failure(path + ":" + std::to_string(n) + ": not a pair result (" + e.what() + ")");

@@ -56,11 +56,14 @@ std::string sourcesFingerprint(const DepotMap& map, const DepotReference& ref) {
 std::string optionsText(const FeatureOptions& o) {
   return "max_features=" + std::to_string(o.max_features) + " contrast=" + std::to_string(o.contrast_threshold) +
          " erode=" + std::to_string(o.mask_erode_px) + " preprocess=" + o.preprocess +
-         (o.preprocess == "local_contrast" ? " sigma=" + std::to_string(o.local_sigma_px) : "");
+         (o.preprocess == "local_contrast" || o.preprocess == "log_highpass"
+              ? " sigma=" + std::to_string(o.local_sigma_px)
+              : "");
 }
 
-std::string cachePath(const DepotMap& map, const DepotReference& ref) {
-  return map.path("features/" + ref.id + ".yml.gz");
+/// One file per preprocessing, so that the light channel's features do not replace the plain ones.
+std::string cachePath(const DepotMap& map, const DepotReference& ref, const FeatureOptions& o) {
+  return map.path("features/" + ref.id + (o.preprocess == "none" ? "" : "." + o.preprocess) + ".yml.gz");
 }
 
 /// The cached features, or why they cannot be used.
@@ -228,7 +231,7 @@ Result<ReferenceImages> loadReferenceImages(const DepotMap& map, const DepotRefe
 
 Result<CachedFeatures> referenceFeatures(const DepotMap& map, const DepotReference& ref, const FeatureOptions& o) {
   using R = Result<CachedFeatures>;
-  const std::string path = cachePath(map, ref), options = optionsText(o), sources = sourcesFingerprint(map, ref);
+  const std::string path = cachePath(map, ref, o), options = optionsText(o), sources = sourcesFingerprint(map, ref);
   CachedFeatures out;
   auto cached = readCache(path, options, sources);
   if (cached) {

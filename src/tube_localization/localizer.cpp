@@ -25,8 +25,9 @@ Vector6d perturbation(const Pose& T, const Pose& T_hat) {
 }
 
 std::string describe(const MotionResult& m) {
-  char text[96];
-  std::snprintf(text, sizeof text, "%d inliers of %d matches, rms %.2f px", m.inliers, m.matches, m.rms_px);
+  char text[128];
+  std::snprintf(text, sizeof text, "%d inliers of %d matches, rms %.2f px%s", m.inliers, m.matches, m.rms_px,
+                m.light_channel ? " (light channel)" : "");
   return text;
 }
 
@@ -58,9 +59,15 @@ std::string LocalizerOptions::problem() const {
   if (features.max_features < 0) return "features.max_features must not be negative";
   if (!(features.contrast_threshold > 0)) return "features.contrast_threshold must be positive";
   if (features.mask_erode_px < 0) return "features.mask_erode_px must not be negative";
-  if (features.preprocess != "none" && features.preprocess != "clahe" && features.preprocess != "local_contrast")
-    return "features.preprocess must be none, clahe or local_contrast";
+  if (features.preprocess != "none" && features.preprocess != "clahe" && features.preprocess != "local_contrast" &&
+      features.preprocess != "log_highpass")
+    return "features.preprocess must be none, clahe, local_contrast or log_highpass";
   if (!(features.local_sigma_px > 0)) return "features.local_sigma_px must be positive";
+  if (light_channel.preprocess != "clahe" && light_channel.preprocess != "local_contrast" &&
+      light_channel.preprocess != "log_highpass")
+    return "light_channel.preprocess must be clahe, local_contrast or log_highpass";
+  if (!(light_channel.local_sigma_px > 0)) return "light_channel.local_sigma_px must be positive";
+  if (light_channel.below_inliers < 0) return "light_channel.below_inliers must not be negative";
   if (!(matching.ratio > 0 && matching.ratio <= 1)) return "matching.ratio must be in (0, 1]";
   if (!(matching.max_row_diff_px >= 0)) return "matching.max_row_diff_px must not be negative";
   if (!(matching.min_disparity_px >= 0)) return "matching.min_disparity_px must not be negative";
@@ -85,11 +92,16 @@ Result<Localizer> Localizer::create(DepotMap map, const LocalizerOptions& option
   for (const DepotReference& ref : map.references) {
     auto camera = StereoCamera::fromCameraInfo(ref.info_left, ref.info_right);
     if (!camera) return R::failure("reference " + ref.id + ": " + camera.error());
-    auto f = tube_localization::referenceFeatures(map, ref, options.features);
-    if (!f) return R::failure("reference " + ref.id + ": " + f.error());
-    if (notes && !f->note.empty()) notes->push_back("reference " + ref.id + ": " + f->note);
     l.cameras_.push_back(*camera);
-    l.features_.push_back(std::move(f.value().features));
+    for (const bool light : {false, true}) {
+      if (light && !options.light_channel.enabled) break;
+      auto f = tube_localization::referenceFeatures(
+          map, ref, light ? options.light_channel.features(options.features) : options.features);
+      const std::string what = "reference " + ref.id + (light ? " (light channel): " : ": ");
+      if (!f) return R::failure(what + f.error());
+      if (notes && !f->note.empty()) notes->push_back(what + f->note);
+      (light ? l.light_features_ : l.features_).push_back(std::move(f.value().features));
+    }
   }
   l.map_ = std::move(map);
   return R::success(std::move(l));
@@ -108,10 +120,27 @@ std::size_t Localizer::nearestReference(const Pose& T_map_cam) const {
   return best;
 }
 
-std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera& camera, const StereoFeatures& f,
+struct Localizer::FetchFeatures {
+  const StereoObservation& observation;
+  StereoFeatures plain;
+  std::optional<StereoFeatures> light;
+};
+
+std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera& camera, FetchFeatures& f,
                                                std::vector<Attempt>& attempts) const {
   std::vector<CircularMatch> matches;
-  auto m = matchAndEstimateMotion(cameras_[k], features_[k], camera, f, options_.matching, options_.motion, &matches);
+  auto m =
+      matchAndEstimateMotion(cameras_[k], features_[k], camera, f.plain, options_.matching, options_.motion, &matches);
+  if (options_.light_channel.wanted(m)) {
+    const StereoObservation& o = f.observation;
+    if (!f.light)
+      f.light = detectStereoFeatures(o.left, o.right, o.mask_left, o.mask_right,
+                                     options_.light_channel.features(options_.features));
+    std::vector<CircularMatch> light_matches;
+    m = preferLightChannel(std::move(m), matchAndEstimateMotion(cameras_[k], light_features_[k], camera, *f.light,
+                                                                options_.matching, options_.motion, &light_matches));
+    if (m && m->light_channel) matches = std::move(light_matches);
+  }
   const DepotReference& ref = map_.references[k];
   attempts.push_back({ref.id, m.ok(), m ? describe(*m) : m.error()});
   if (!m) return std::nullopt;
@@ -148,7 +177,8 @@ Result<Localization> Localizer::localize(const StereoCamera& camera, const Stere
     return R::failure("reference " + std::to_string(*reference) + " does not exist (the map has " +
                       std::to_string(map_.references.size()) + ")");
   if (const std::string p = problemWith(camera, obs); !p.empty()) return R::failure(p);
-  const StereoFeatures f = detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right, options_.features);
+  FetchFeatures f{obs, detectStereoFeatures(obs.left, obs.right, obs.mask_left, obs.mask_right, options_.features),
+                  std::nullopt};
 
   std::vector<Attempt> attempts;
   std::optional<Localization> best;
@@ -179,7 +209,7 @@ Result<Localization> Localizer::localize(const StereoCamera& camera, const Stere
     return R::failure(why);
   }
   best->attempts = std::move(attempts);
-  best->fetch_features = f;
+  best->fetch_features = best->motion.light_channel ? *f.light : f.plain;
   return R::success(std::move(*best));
 }
 

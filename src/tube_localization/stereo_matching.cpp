@@ -29,6 +29,14 @@ ImageFeatures detect(const cv::Mat& image, const cv::Mat& mask, const FeatureOpt
     cv::sqrt(cv::max(sq - mean.mul(mean), 1.0f), var);
     cv::Mat n = (f - mean) / var;
     n.convertTo(grey, CV_8U, 40.0, 128.0);  // about +-3 sigma over the 8-bit range
+  } else if (o.preprocess == "log_highpass") {
+    // Image = albedo x shading: in the log the shading is an added, smooth term, which the
+    // high-pass removes, and a rock's speckles keep their contrast in its shadow.
+    cv::Mat f, smooth;
+    grey.convertTo(f, CV_32F);
+    cv::log(f + 2.0f, f);  // +2: no log of 0
+    cv::GaussianBlur(f, smooth, {0, 0}, o.local_sigma_px);
+    cv::Mat(f - smooth).convertTo(grey, CV_8U, 120.0, 128.0);  // +-1 over the 8-bit range
   }
   cv::Mat m;
   if (!mask.empty() && o.mask_erode_px > 0)

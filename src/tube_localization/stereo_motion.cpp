@@ -242,4 +242,19 @@ Result<MotionResult> matchAndEstimateMotion(const StereoCamera& ci, const Stereo
   return m;
 }
 
+FeatureOptions LightChannelOptions::features(FeatureOptions base) const {
+  base.preprocess = preprocess;
+  base.local_sigma_px = local_sigma_px;
+  return base;
+}
+
+Result<MotionResult> preferLightChannel(Result<MotionResult> first, Result<MotionResult> light) {
+  if (light && (!first || light->inliers > first->inliers)) {
+    light.value().light_channel = true;
+    return light;
+  }
+  if (!first && !light) return Result<MotionResult>::failure(first.error() + "; light channel: " + light.error());
+  return first;
+}
+
 }  // namespace planetary_perception::tube_localization

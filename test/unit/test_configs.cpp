@@ -390,3 +390,22 @@ TEST(TubeLocalizationConfig, GuidedPassesAreChecked) {
   EXPECT_EQ(errorOf("{guided_radii_px: [], seeded_min_inliers: 0}"), "");
   EXPECT_EQ(errorOf("{guided_radii_px: [5], seeded_min_inliers: 6}"), "");
 }
+
+TEST(TubeLocalizationConfig, TheLightChannelIsChecked) {
+  const auto errorOf = [](const std::string& channel) -> std::string {
+    ConfigReader r(YAML::Load("{depot_map: d, light_channel: " + channel + "}"));
+    try {
+      tube_localization::TubeLocalizationConfig::fromConfig(r);
+      r.finish();
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return {};
+  };
+  EXPECT_NE(errorOf("{preprocess: none}").find("light_channel"), std::string::npos);
+  EXPECT_NE(errorOf("{local_sigma_px: 0}").find("local_sigma_px"), std::string::npos);
+  EXPECT_NE(errorOf("{below_inliers: -1}").find("below_inliers"), std::string::npos);
+  EXPECT_NE(errorOf("{enabled: maybe}").find("enabled"), std::string::npos);
+  EXPECT_EQ(errorOf("{enabled: false}"), "");
+  EXPECT_EQ(errorOf("{preprocess: clahe, below_inliers: 1000}"), "");
+}

@@ -23,11 +23,12 @@ struct PairResult {
   /// The tube's predicted 1-sigma position error, root of the trace of its covariance [mm]
   /// (successes; 0: unknown, as in files written before it).
   double sigma_mm = 0;
+  bool light_channel = false;  ///< the motion came from the light channel's features
 };
 
 std::string pairCsvHeader();
 std::string toCsvLine(const PairResult& r);
-/// Reads files written with pairCsvHeader / toCsvLine (or before the sigma column); fails naming
+/// Reads files written with pairCsvHeader / toCsvLine (or before the sigma or channel column); fails naming
 /// the file and line.
 Result<std::vector<PairResult>> readPairCsv(const std::string& path);
 

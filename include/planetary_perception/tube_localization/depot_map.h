@@ -6,7 +6,8 @@
 //     tubes:      [{id, T_map_tube: {...}}]                  (T_O_T)
 //   <files>             rectified images (mono8 or bgr8 PNG), rock masks (mono8, non-zero = rock,
 //                       segmented by operators), ROS camera_info YAML; paths relative to the folder
-//   features/<id>.yml.gz  the cached SIFT features of each reference (written on first use)
+//   features/<id>.yml.gz  the cached SIFT features of each reference (written on first use);
+//                       <id>.<preprocess>.yml.gz those of a preprocessing (the light channel's)
 //
 // The loader checks everything it can without decoding images (fields, files present, camera_info
 // readable and a rectified pair, unique ids); loadReferenceImages checks sizes against camera_info.

@@ -35,7 +35,8 @@ struct LocalizerOptions {
   FeatureOptions features;
   MatchOptions matching;
   MotionOptions motion;
-  bool iterative = true;  ///< also try the reference nearest to the first estimate
+  LightChannelOptions light_channel;  ///< beyond the paper: features against a change of light
+  bool iterative = true;              ///< also try the reference nearest to the first estimate
   /// Reference distance: camera centres [m] plus this times the angle of the optical axes [rad].
   double view_angle_weight_m_per_rad = 1.0;
 
@@ -56,6 +57,7 @@ struct Localization {
   std::vector<TubePose> tubes;
   std::vector<Attempt> attempts;  ///< every reference tried, in order
   StereoFeatures fetch_features;  ///< for display: matches index these and the reference's features
+                                  ///< (of the light channel when motion.light_channel)
   std::vector<CircularMatch> matches;
 };
 
@@ -87,17 +89,23 @@ class Localizer {
                                 const std::optional<Pose>& prior_T_map_cam = std::nullopt,
                                 const std::optional<std::size_t>& reference = std::nullopt) const;
 
-  const StereoFeatures& referenceFeatures(std::size_t reference) const { return features_.at(reference); }
+  const StereoFeatures& referenceFeatures(std::size_t reference, bool light_channel = false) const {
+    return (light_channel ? light_features_ : features_).at(reference);
+  }
 
  private:
+  /// The Fetch pair's features of both channels, the light channel's computed when first needed.
+  struct FetchFeatures;
+
   Localizer() = default;
-  std::optional<Localization> attempt(std::size_t reference, const StereoCamera& camera, const StereoFeatures& features,
+  std::optional<Localization> attempt(std::size_t reference, const StereoCamera& camera, FetchFeatures& features,
                                       std::vector<Attempt>& attempts) const;
 
   DepotMap map_;
   LocalizerOptions options_;
   std::vector<StereoCamera> cameras_;  ///< of each reference
   std::vector<StereoFeatures> features_;
+  std::vector<StereoFeatures> light_features_;  ///< empty when the light channel is off
 };
 
 }  // namespace planetary_perception::tube_localization

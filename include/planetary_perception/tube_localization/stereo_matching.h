@@ -28,7 +28,8 @@ struct FeatureOptions {
   int mask_erode_px = 2;             ///< shrink the rock mask so that no descriptor straddles sand
   /// Before SIFT: "none", "clahe" (contrast-limited histogram equalisation, 8x8 tiles) or
   /// "local_contrast" (each pixel minus its local mean over its local standard deviation, a
-  /// Gaussian window of `local_sigma_px`), which take out part of the shading a light change brings.
+  /// Gaussian window of `local_sigma_px`) or "log_highpass" (the logarithm minus its Gaussian
+  /// blur of `local_sigma_px`), which take out part of the shading a light change brings.
   std::string preprocess = "none";
   double local_sigma_px = 8.0;
 };

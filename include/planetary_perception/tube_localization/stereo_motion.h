@@ -31,7 +31,7 @@ struct MotionOptions {
   /// With guided passes, circular matches too few for a consensus of min_matches still seed them
   /// (from three matches up); such a motion is kept only with at least this many guided inliers.
   /// 0: no seeding.
-  int seeded_min_inliers = 12;
+  int seeded_min_inliers = 10;
 };
 
 struct MotionResult {
@@ -45,6 +45,7 @@ struct MotionResult {
   std::vector<int> inlier_matches;  ///< indices of the inliers in the matches it was estimated from
   bool guided = false;              ///< from the guided matches (matchAndEstimateMotion)
   int circular_matches = 0;         ///< the circular matches (matchAndEstimateMotion; = matches unless guided)
+  bool light_channel = false;       ///< from the light channel's features (LightChannelOptions)
 };
 
 /// What kind of failure an error of estimateMotion is (for a message naming several, as the
@@ -66,5 +67,25 @@ Result<MotionResult> matchAndEstimateMotion(const StereoCamera& camera_i, const 
                                             const StereoCamera& camera_j, const StereoFeatures& features_j,
                                             const MatchOptions& matching = {}, const MotionOptions& motion = {},
                                             std::vector<CircularMatch>* matches = nullptr);
+
+/// Beyond the paper: a second channel of features against a change of light. SIFT on the log of
+/// the image minus its blur (FeatureOptions::preprocess "log_highpass") keeps a rock's albedo
+/// speckles and drops its shading and cast shadows, so that a rock lit from the other side still
+/// matches; but it keeps the finest scale only and fails across a change of distance. So it is
+/// matched only when the plain channel's motion is weak, and the motion with more inliers kept.
+struct LightChannelOptions {
+  bool enabled = true;
+  std::string preprocess = "log_highpass";
+  double local_sigma_px = 2.0;
+  int below_inliers = 30;  ///< tried when the first channel's motion has fewer inliers (or none)
+
+  /// The channel's feature options: base (the first channel's) with this preprocessing.
+  FeatureOptions features(FeatureOptions base) const;
+  bool wanted(const Result<MotionResult>& first) const { return enabled && (!first || first->inliers < below_inliers); }
+};
+
+/// The light channel's motion (marked light_channel) when it has more inliers than the first
+/// channel's, else the first's; both failed: the first's reason, then the second's.
+Result<MotionResult> preferLightChannel(Result<MotionResult> first, Result<MotionResult> light);
 
 }  // namespace planetary_perception::tube_localization

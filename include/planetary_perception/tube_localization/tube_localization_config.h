@@ -55,8 +55,13 @@ struct TubeLocalizationConfig {
     f.read("max_features", o.features.max_features, nonNegative<int>());
     f.read("contrast_threshold", o.features.contrast_threshold, positive<double>());
     f.read("mask_erode_px", o.features.mask_erode_px, nonNegative<int>());
-    f.read("preprocess", o.features.preprocess, oneOf({"none", "clahe", "local_contrast"}));
+    f.read("preprocess", o.features.preprocess, oneOf({"none", "clahe", "local_contrast", "log_highpass"}));
     f.read("local_sigma_px", o.features.local_sigma_px, positive<double>());
+    ConfigReader lc = r.child("light_channel");
+    lc.read("enabled", o.light_channel.enabled);
+    lc.read("preprocess", o.light_channel.preprocess, oneOf({"clahe", "local_contrast", "log_highpass"}));
+    lc.read("local_sigma_px", o.light_channel.local_sigma_px, positive<double>());
+    lc.read("below_inliers", o.light_channel.below_inliers, inRange(0, 100000));
     ConfigReader m = r.child("matching");
     m.read("ratio", o.matching.ratio, inRange(0.01, 1.0));
     m.read("max_row_diff_px", o.matching.max_row_diff_px, nonNegative<double>());

@@ -41,10 +41,31 @@ TEST(Benchmark, PairCsvKeepsTheSigmaAndReadsFilesWrittenBeforeIt) {
   ASSERT_TRUE(rows.ok()) << rows.error();
   EXPECT_NEAR((*rows)[0].translation_mm, 1.2, 1e-9);
   EXPECT_EQ((*rows)[0].sigma_mm, 0.0);
-  std::ofstream(path) << pairCsvHeader() << "\nr,q,1,30,25,0.3,1.2,0.05,\"\"\n";  // a field short
+  std::ofstream(path) << pairCsvHeader() << "\nr,q,1,30,25,0.3,1.2,0.05,0.7,\"\"\n";  // a field short
   rows = readPairCsv(path);
   ASSERT_FALSE(rows.ok());
-  EXPECT_NE(rows.error().find("10 fields expected"), std::string::npos) << rows.error();
+  EXPECT_NE(rows.error().find("11 fields expected"), std::string::npos) << rows.error();
+}
+
+TEST(Benchmark, PairCsvKeepsTheChannelAndReadsFilesWrittenBeforeIt) {
+  PairResult lit{"ref_a", "query_b", true, 30, 25, 0.3456, 1.2345, 0.0567, "", 0.75, true};
+  const std::string path = ::testing::TempDir() + "/channel.csv";
+  std::ofstream(path) << pairCsvHeader() << '\n' << toCsvLine(lit) << '\n' << toCsvLine(PairResult{}) << '\n';
+  auto rows = readPairCsv(path);
+  ASSERT_TRUE(rows.ok()) << rows.error();
+  EXPECT_TRUE((*rows)[0].light_channel);
+  EXPECT_FALSE((*rows)[1].light_channel);
+  const std::string before =
+      "reference,query,success,matches,inliers,rms_px,tube_translation_mm,tube_rotation_deg,tube_sigma_mm,reason";
+  std::ofstream(path) << before << "\nr,q,1,30,25,0.3,1.2,0.05,0.7,\"\"\n";
+  rows = readPairCsv(path);
+  ASSERT_TRUE(rows.ok()) << rows.error();
+  EXPECT_NEAR((*rows)[0].sigma_mm, 0.7, 1e-9);
+  EXPECT_FALSE((*rows)[0].light_channel);
+  std::ofstream(path) << pairCsvHeader() << "\nr,q,1,30,25,0.3,1.2,0.05,0.7,dark,\"\"\n";
+  rows = readPairCsv(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.error().find("channel 'dark'"), std::string::npos) << rows.error();
 }
 
 TEST(Benchmark, BadCsvFilesAreRefusedNamingTheLine) {

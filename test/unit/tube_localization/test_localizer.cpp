@@ -183,6 +183,15 @@ TEST_F(DepotMapTest, FeaturesAreCachedAndRecomputedWhenTheirSourcesChange) {
   ASSERT_TRUE(fourth.ok());
   EXPECT_FALSE(fourth->from_cache);
   EXPECT_NE(fourth->note.find("the images or masks changed"), std::string::npos) << fourth->note;
+
+  // The light channel's features have a file of their own: both stay cached side by side.
+  const FeatureOptions light = LightChannelOptions{}.features({});
+  ASSERT_TRUE(referenceFeatures(*map, ref, light).ok());
+  EXPECT_TRUE(fs::exists(folder_ + "/features/ref0.log_highpass.yml.gz"));
+  const auto again = referenceFeatures(*map, ref, light);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->from_cache);
+  EXPECT_TRUE(referenceFeatures(*map, ref, other)->from_cache);
 }
 
 TEST_F(DepotMapTest, TubePoseOfEq5AndItsCovarianceAgainstHandValues) {
@@ -257,4 +266,9 @@ TEST_F(DepotMapTest, BadObservationsAreRefused) {
   const auto refused = Localizer::create(*loadDepotMap(folder_), bad);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().find("matching.ratio"), std::string::npos) << refused.error();
+  LocalizerOptions dark;
+  dark.light_channel.preprocess = "none";  // the plain channel twice
+  const auto twice = Localizer::create(*loadDepotMap(folder_), dark);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().find("light_channel.preprocess"), std::string::npos) << twice.error();
 }

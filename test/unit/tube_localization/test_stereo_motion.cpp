@@ -231,3 +231,47 @@ TEST_F(StereoMotion, PreprocessingChangesTheFeaturesButNeverTheCallersImage) {
     EXPECT_NE(f.left.keypoints.size(), plain.left.keypoints.size()) << p;
   }
 }
+
+// Opposing light at one viewpoint (the paper's failure): the rock's shading and cast shadows
+// flip, its albedo speckles stay. At 1224x1024, where the speckles span pixels.
+TEST(LightChannel, MatchesOpposingLightWhereThePlainFeaturesAreWeak) {
+  const StereoCamera rig = world::makeStereo(*world::rigSpec("grasshopper"), 0.5);
+  const Eigen::Vector3d tube = depot().scene.T_map_tube->translation();
+  const Pose T_map_cam = world::lookAt(tube + Eigen::Vector3d(0.5, -0.87, 1.6), tube);
+  const LightChannelOptions light;
+  struct Channels {
+    StereoFeatures plain, light;
+  };
+  const auto features = [&](const char* which) {
+    const auto pair = depot().renderer.renderStereo(rig, T_map_cam, *world::Lighting::lab(which), {});
+    const cv::Mat ml = pair.left.labels == labels::kRock, mr = pair.right.labels == labels::kRock;
+    return Channels{detectStereoFeatures(pair.left.image, pair.right.image, ml, mr),
+                    detectStereoFeatures(pair.left.image, pair.right.image, ml, mr, light.features({}))};
+  };
+  const Channels east = features("east"), west = features("west");
+  const auto plain = matchAndEstimateMotion(rig, east.plain, rig, west.plain);
+  ASSERT_TRUE(light.wanted(plain)) << plain->inliers << " plain inliers";
+  const auto lit = matchAndEstimateMotion(rig, east.light, rig, west.light);
+  ASSERT_TRUE(lit.ok()) << lit.error();
+  std::printf("opposing light: plain %s, light channel %d inliers\n",
+              plain ? (std::to_string(plain->inliers) + " inliers").c_str() : plain.error().c_str(), lit->inliers);
+  EXPECT_GT(lit->inliers, plain ? plain->inliers : 0);
+  // The same viewpoint: no motion.
+  EXPECT_LT(1e3 * lit->T_i_j.translation().norm(), 2.0);
+  EXPECT_LT(Eigen::AngleAxisd(lit->T_i_j.linear()).angle() * 180 / M_PI, 0.2);
+
+  const auto kept = preferLightChannel(plain, lit);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_TRUE(kept->light_channel);
+  EXPECT_EQ(kept->inliers, lit->inliers);
+  // The plain motion is kept when it is as good; two failures give both reasons.
+  EXPECT_FALSE(preferLightChannel(lit, plain ? plain : Result<MotionResult>::failure("x"))->light_channel);
+  const auto both =
+      preferLightChannel(Result<MotionResult>::failure("plain reason"), Result<MotionResult>::failure("light reason"));
+  ASSERT_FALSE(both.ok());
+  EXPECT_EQ(both.error(), "plain reason; light channel: light reason");
+  LightChannelOptions off;
+  off.enabled = false;
+  EXPECT_FALSE(off.wanted(plain));
+  EXPECT_TRUE(light.wanted(Result<MotionResult>::failure("none")));
+}
