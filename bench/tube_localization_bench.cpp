@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
@@ -155,6 +156,19 @@ int main(int argc, char** argv) {
       1e3 * median(whole_part));
   std::printf("  reference features: computed and cached %.0f ms, loaded from the cache %.0f ms\n", 1e3 * create_first,
               1e3 * create_cached);
+
+  // A pair whose plain features give a weak motion also tries the light channel: its cost, forced
+  // here on the same pair.
+  tl::LocalizerOptions weak = options;
+  weak.light_channel.below_inliers = std::numeric_limits<int>::max();
+  const auto both_channels = tl::Localizer::create(*loaded, weak);
+  if (!both_channels) return cli.fail(both_channels.error(), 1);
+  std::vector<double> light_s;
+  for (int i = 0; i < repeats; ++i)
+    light_s.push_back(seconds([&] { (void)both_channels->localize(rig, obs, q.T_map_cam); }));
+  std::printf(
+      "  one localization that tries the light channel too (a weak first motion): %.1f ms, ratio to SIFT %.2f\n",
+      1e3 * median(light_s), 1e3 * median(light_s) / sift_ms);
 
   // All ordered pairs of the seven views: features once per view, then matching and motion.
   std::vector<tl::StereoFeatures> features(views.size());
