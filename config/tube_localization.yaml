@@ -27,6 +27,7 @@ light_channel:                   # a second feature channel against a change of 
   preprocess: log_highpass       # clahe | local_contrast | log_highpass
   local_sigma_px: 2.0
   below_inliers: 30              # tried when the plain features' motion has fewer inliers
+  min_inliers: 15                # its motion kept only with this many inliers
 matching:
   ratio: 0.9
   max_row_diff_px: 1.0

@@ -33,6 +33,8 @@ render "${grid}_l" --densities dense --angles 60,90,120 --distances 1 --heights 
 # The same for another scene, which the light channel's window was not chosen on.
 render "${grid}_l7" --seed 7 --densities dense --angles 60,90,120 --distances 1 --heights 1.6 --rigs grasshopper
 render "${grid}_w" --distances 1 --heights 1.6 --lights all --rigs grasshopper
+# All pairs of view angles x lightings (65 captures, 4,160 ordered pairs), with error tables.
+render "${grid}_al" --densities dense --distances 1 --heights 1.6 --rigs grasshopper
 render "${grid}_c" --densities dense --angles 60,90,120 --conditions clean,tube_half_buried,tube_buried,dusty \
   --distances 1 --heights 1.6 --lights all --rigs grasshopper
 
@@ -54,6 +56,7 @@ for mode in guided paper; do
   run distances --data "${grid}_a" --angles 60,90,120 --vary distance
   run heights --data "${grid}_a" --angles 60,90,120 --vary height
   run rigs --data "${grid}_a" --angles 60,90,120 --vary rig
+  run angles_x_lights --data "${grid}_al" --vary distance,angle,height,light,rig --tables "$out/tube_tables_$mode"
   for c in tube_half_buried tube_buried dusty; do
     run "clean_vs_$c" --data "${grid}_c" --conditions "clean,$c" --vary angle,condition --from clean
   done

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   bool no_light = false;
   cli.option("light-sigma", lc.local_sigma_px, "the light channel's log_highpass window [px]");
   cli.option("light-below-inliers", lc.below_inliers, "try the light channel below this many inliers");
+  cli.option("light-min-inliers", lc.min_inliers, "keep the light channel's motion only with this many inliers");
   cli.flag("no-light-channel", no_light, "plain features only");
   bool paper = false;
   cli.flag("paper", paper, "the paper's method alone: circular matches, no guided passes, no light channel");
@@ -201,8 +202,8 @@ int main(int argc, char** argv) {
         auto m = tl::matchAndEstimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), mo, so, &matches);
         if (lc.wanted(m)) {
           std::vector<tl::CircularMatch> light_matches;
-          m = tl::preferLightChannel(std::move(m), tl::matchAndEstimateMotion(*cam_i, light.at(i), *cam_j, light.at(j),
-                                                                              mo, so, &light_matches));
+          m = lc.prefer(std::move(m),
+                        tl::matchAndEstimateMotion(*cam_i, light.at(i), *cam_j, light.at(j), mo, so, &light_matches));
           if (m && m->light_channel) matches = std::move(light_matches);
         }
         row.matches = static_cast<int>(matches.size());

@@ -68,6 +68,8 @@ std::string LocalizerOptions::problem() const {
     return "light_channel.preprocess must be clahe, local_contrast or log_highpass";
   if (!(light_channel.local_sigma_px > 0)) return "light_channel.local_sigma_px must be positive";
   if (light_channel.below_inliers < 0) return "light_channel.below_inliers must not be negative";
+  if (light_channel.min_inliers < motion.min_matches)
+    return "light_channel.min_inliers must be at least motion.min_matches";
   if (!(matching.ratio > 0 && matching.ratio <= 1)) return "matching.ratio must be in (0, 1]";
   if (!(matching.max_row_diff_px >= 0)) return "matching.max_row_diff_px must not be negative";
   if (!(matching.min_disparity_px >= 0)) return "matching.min_disparity_px must not be negative";
@@ -137,8 +139,9 @@ std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera
       f.light = detectStereoFeatures(o.left, o.right, o.mask_left, o.mask_right,
                                      options_.light_channel.features(options_.features));
     std::vector<CircularMatch> light_matches;
-    m = preferLightChannel(std::move(m), matchAndEstimateMotion(cameras_[k], light_features_[k], camera, *f.light,
-                                                                options_.matching, options_.motion, &light_matches));
+    m = options_.light_channel.prefer(
+        std::move(m), matchAndEstimateMotion(cameras_[k], light_features_[k], camera, *f.light, options_.matching,
+                                             options_.motion, &light_matches));
     if (m && m->light_channel) matches = std::move(light_matches);
   }
   const DepotReference& ref = map_.references[k];

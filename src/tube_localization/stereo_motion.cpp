@@ -248,7 +248,10 @@ FeatureOptions LightChannelOptions::features(FeatureOptions base) const {
   return base;
 }
 
-Result<MotionResult> preferLightChannel(Result<MotionResult> first, Result<MotionResult> light) {
+Result<MotionResult> LightChannelOptions::prefer(Result<MotionResult> first, Result<MotionResult> light) const {
+  if (light && light->inliers < min_inliers)
+    light = Result<MotionResult>::failure(std::to_string(light->inliers) + " inliers, fewer than the " +
+                                          std::to_string(min_inliers) + " it needs");
   if (light && (!first || light->inliers > first->inliers)) {
     light.value().light_channel = true;
     return light;

@@ -405,6 +405,7 @@ TEST(TubeLocalizationConfig, TheLightChannelIsChecked) {
   EXPECT_NE(errorOf("{preprocess: none}").find("light_channel"), std::string::npos);
   EXPECT_NE(errorOf("{local_sigma_px: 0}").find("local_sigma_px"), std::string::npos);
   EXPECT_NE(errorOf("{below_inliers: -1}").find("below_inliers"), std::string::npos);
+  EXPECT_NE(errorOf("{min_inliers: 2}").find("min_inliers"), std::string::npos);
   EXPECT_NE(errorOf("{enabled: maybe}").find("enabled"), std::string::npos);
   EXPECT_EQ(errorOf("{enabled: false}"), "");
   EXPECT_EQ(errorOf("{preprocess: clahe, below_inliers: 1000}"), "");

@@ -28,8 +28,8 @@ struct PairResult {
 
 std::string pairCsvHeader();
 std::string toCsvLine(const PairResult& r);
-/// Reads files written with pairCsvHeader / toCsvLine (or before the sigma or channel column); fails naming
-/// the file and line.
+/// Reads files written with pairCsvHeader / toCsvLine (or before the sigma or the channel
+/// column); fails naming the file and line.
 Result<std::vector<PairResult>> readPairCsv(const std::string& path);
 
 /// "k/N" with 0 <= k < N; empty on a malformed value.

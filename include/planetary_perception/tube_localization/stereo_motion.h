@@ -78,14 +78,16 @@ struct LightChannelOptions {
   std::string preprocess = "log_highpass";
   double local_sigma_px = 2.0;
   int below_inliers = 30;  ///< tried when the first channel's motion has fewer inliers (or none)
+  /// Its motion is kept only with this many inliers: with fewer, its fits are more often wrong
+  /// than the plain ones (the README's all-pairs run over view angles and lights).
+  int min_inliers = 15;
 
   /// The channel's feature options: base (the first channel's) with this preprocessing.
   FeatureOptions features(FeatureOptions base) const;
   bool wanted(const Result<MotionResult>& first) const { return enabled && (!first || first->inliers < below_inliers); }
+  /// The light channel's motion (marked light_channel) when it has min_inliers and more inliers
+  /// than the first channel's, else the first's; neither: the first's reason, then the second's.
+  Result<MotionResult> prefer(Result<MotionResult> first, Result<MotionResult> light) const;
 };
-
-/// The light channel's motion (marked light_channel) when it has more inliers than the first
-/// channel's, else the first's; both failed: the first's reason, then the second's.
-Result<MotionResult> preferLightChannel(Result<MotionResult> first, Result<MotionResult> light);
 
 }  // namespace planetary_perception::tube_localization

@@ -62,6 +62,7 @@ struct TubeLocalizationConfig {
     lc.read("preprocess", o.light_channel.preprocess, oneOf({"clahe", "local_contrast", "log_highpass"}));
     lc.read("local_sigma_px", o.light_channel.local_sigma_px, positive<double>());
     lc.read("below_inliers", o.light_channel.below_inliers, inRange(0, 100000));
+    lc.read("min_inliers", o.light_channel.min_inliers, inRange(3, 100000));
     ConfigReader m = r.child("matching");
     m.read("ratio", o.matching.ratio, inRange(0.01, 1.0));
     m.read("max_row_diff_px", o.matching.max_row_diff_px, nonNegative<double>());

@@ -260,16 +260,23 @@ TEST(LightChannel, MatchesOpposingLightWhereThePlainFeaturesAreWeak) {
   EXPECT_LT(1e3 * lit->T_i_j.translation().norm(), 2.0);
   EXPECT_LT(Eigen::AngleAxisd(lit->T_i_j.linear()).angle() * 180 / M_PI, 0.2);
 
-  const auto kept = preferLightChannel(plain, lit);
+  const auto kept = light.prefer(plain, lit);
   ASSERT_TRUE(kept.ok());
   EXPECT_TRUE(kept->light_channel);
   EXPECT_EQ(kept->inliers, lit->inliers);
   // The plain motion is kept when it is as good; two failures give both reasons.
-  EXPECT_FALSE(preferLightChannel(lit, plain ? plain : Result<MotionResult>::failure("x"))->light_channel);
+  EXPECT_FALSE(light.prefer(lit, plain ? plain : Result<MotionResult>::failure("x"))->light_channel);
   const auto both =
-      preferLightChannel(Result<MotionResult>::failure("plain reason"), Result<MotionResult>::failure("light reason"));
+      light.prefer(Result<MotionResult>::failure("plain reason"), Result<MotionResult>::failure("light reason"));
   ASSERT_FALSE(both.ok());
   EXPECT_EQ(both.error(), "plain reason; light channel: light reason");
+  // A light motion with too few inliers is not kept, saying so.
+  LightChannelOptions strict;
+  strict.min_inliers = lit->inliers + 1;
+  const auto refused = strict.prefer(Result<MotionResult>::failure("plain reason"), lit);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("fewer than the " + std::to_string(lit->inliers + 1)), std::string::npos)
+      << refused.error();
   LightChannelOptions off;
   off.enabled = false;
   EXPECT_FALSE(off.wanted(plain));
