@@ -337,6 +337,7 @@ class TubeLocalizationNode {
     std::lock_guard<std::mutex> lock(mutex_);
     last_status_ = msg.status, last_message_ = msg.message;
     ++successes_;
+    light_channel_successes_ += loc->motion.light_channel;
     activity_.processed(msg.processing_time_s, true);
     return msg;
   }
@@ -420,6 +421,7 @@ class TubeLocalizationNode {
     activity_.addTo(stat);
     stat.add("pairs received", activity_.inputs());
     stat.add("localizations", successes_);
+    stat.add("of them from the light channel", light_channel_successes_);
     stat.add("failures", failures_);
     stat.add("reference pairs", localizer_->map().references.size());
   }
@@ -452,7 +454,7 @@ class TubeLocalizationNode {
   ros::Time last_localized_, last_tf_stamp_;
   std::uint8_t last_status_ = planetary_perception::TubeLocalization::SUCCESS;
   std::string last_message_;
-  long successes_ = 0, failures_ = 0, unpaired_left_ = 0;
+  long successes_ = 0, light_channel_successes_ = 0, failures_ = 0, unpaired_left_ = 0;
   glue::Activity activity_;  ///< its own lock: also counted by the service
 };
 
