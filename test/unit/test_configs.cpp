@@ -373,17 +373,24 @@ TEST(BadConfigs, EveryFileIsRejectedNamingTheProblem) {
   }
 }
 
+namespace {
+
+/// The error a tube localization config with `section: value` gives, empty when it is accepted.
+std::string tubeConfigError(const std::string& section, const std::string& value) {
+  ConfigReader r(YAML::Load("{depot_map: d, " + section + ": " + value + "}"));
+  try {
+    tube_localization::TubeLocalizationConfig::fromConfig(r);
+    r.finish();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+}  // namespace
+
 TEST(TubeLocalizationConfig, GuidedPassesAreChecked) {
-  const auto errorOf = [](const std::string& motion) -> std::string {
-    ConfigReader r(YAML::Load("{depot_map: d, motion: " + motion + "}"));
-    try {
-      tube_localization::TubeLocalizationConfig::fromConfig(r);
-      r.finish();
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return {};
-  };
+  const auto errorOf = [](const std::string& motion) { return tubeConfigError("motion", motion); };
   EXPECT_NE(errorOf("{guided_radii_px: [9, -1]}").find("guided_radii_px"), std::string::npos);
   EXPECT_NE(errorOf("{guided_radii_px: 3}").find("guided_radii_px"), std::string::npos);
   EXPECT_NE(errorOf("{seeded_min_inliers: 3}").find("seeded_min_inliers"), std::string::npos);
@@ -392,16 +399,7 @@ TEST(TubeLocalizationConfig, GuidedPassesAreChecked) {
 }
 
 TEST(TubeLocalizationConfig, TheLightChannelIsChecked) {
-  const auto errorOf = [](const std::string& channel) -> std::string {
-    ConfigReader r(YAML::Load("{depot_map: d, light_channel: " + channel + "}"));
-    try {
-      tube_localization::TubeLocalizationConfig::fromConfig(r);
-      r.finish();
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return {};
-  };
+  const auto errorOf = [](const std::string& channel) { return tubeConfigError("light_channel", channel); };
   EXPECT_NE(errorOf("{preprocess: none}").find("light_channel"), std::string::npos);
   EXPECT_NE(errorOf("{local_sigma_px: 0}").find("local_sigma_px"), std::string::npos);
   EXPECT_NE(errorOf("{below_inliers: -1}").find("below_inliers"), std::string::npos);
