@@ -111,12 +111,11 @@ int main(int argc, char** argv) {
   pp::keepFreedMemory();  // SIFT's scale space, reused from image to image
   if (paper) so.guided_radii_px.clear();
   lc.enabled = !no_light && !paper;
-  if (!(lc.local_sigma_px > 0)) return cli.fail("--light-sigma must be positive", 2);
   if (jobs < 1) return cli.fail("--jobs must be at least 1", 2);
   if (!(max_mm > 0)) return cli.fail("--max-mm must be positive", 2);
-  if (fo.preprocess != "none" && fo.preprocess != "clahe" && fo.preprocess != "local_contrast" &&
-      fo.preprocess != "log_highpass")
-    return cli.fail("--preprocess must be none, clahe, local_contrast or log_highpass", 2);
+  tl::LocalizerOptions checked;  // the node's checks of the same options
+  checked.features = fo, checked.matching = mo, checked.motion = so, checked.light_channel = lc;
+  if (const std::string p = checked.problem(); !p.empty()) return cli.fail(p, 2);
   for (const auto& v : vary)
     if (std::find(kFields.begin(), kFields.end(), v) == kFields.end())
       return cli.fail("--vary: '" + v + "' is not one of distance, angle, height, light, rig, condition", 2);
@@ -199,13 +198,12 @@ int main(int argc, char** argv) {
         tl::PairResult& row = results[p];
         row.reference = i->id, row.query = j->id;
         std::vector<tl::CircularMatch> matches;
-        auto m = tl::matchAndEstimateMotion(*cam_i, features.at(i), *cam_j, features.at(j), mo, so, &matches);
-        if (lc.wanted(m)) {
-          std::vector<tl::CircularMatch> light_matches;
-          m = lc.prefer(std::move(m),
-                        tl::matchAndEstimateMotion(*cam_i, light.at(i), *cam_j, light.at(j), mo, so, &light_matches));
-          if (m && m->light_channel) matches = std::move(light_matches);
-        }
+        const auto m = tl::matchAndEstimateMotion(
+            *cam_i, features.at(i), *cam_j, features.at(j), lc,
+            [&] {
+              return std::pair<const tl::StereoFeatures*, const tl::StereoFeatures*>{&light.at(i), &light.at(j)};
+            },
+            mo, so, &matches);
         row.matches = static_cast<int>(matches.size());
         row.light_channel = m && m->light_channel;
         if (m) {

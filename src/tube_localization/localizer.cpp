@@ -131,19 +131,15 @@ struct Localizer::FetchFeatures {
 std::optional<Localization> Localizer::attempt(std::size_t k, const StereoCamera& camera, FetchFeatures& f,
                                                std::vector<Attempt>& attempts) const {
   std::vector<CircularMatch> matches;
-  auto m =
-      matchAndEstimateMotion(cameras_[k], features_[k], camera, f.plain, options_.matching, options_.motion, &matches);
-  if (options_.light_channel.wanted(m)) {
+  const auto light = [&] {
     const StereoObservation& o = f.observation;
     if (!f.light)
       f.light = detectStereoFeatures(o.left, o.right, o.mask_left, o.mask_right,
                                      options_.light_channel.features(options_.features));
-    std::vector<CircularMatch> light_matches;
-    m = options_.light_channel.prefer(
-        std::move(m), matchAndEstimateMotion(cameras_[k], light_features_[k], camera, *f.light, options_.matching,
-                                             options_.motion, &light_matches));
-    if (m && m->light_channel) matches = std::move(light_matches);
-  }
+    return std::pair<const StereoFeatures*, const StereoFeatures*>{&light_features_[k], &*f.light};
+  };
+  auto m = matchAndEstimateMotion(cameras_[k], features_[k], camera, f.plain, options_.light_channel, light,
+                                  options_.matching, options_.motion, &matches);
   const DepotReference& ref = map_.references[k];
   attempts.push_back({ref.id, m.ok(), m ? describe(*m) : m.error()});
   if (!m) return std::nullopt;

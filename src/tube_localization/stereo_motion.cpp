@@ -260,4 +260,17 @@ Result<MotionResult> LightChannelOptions::prefer(Result<MotionResult> first, Res
   return first;
 }
 
+Result<MotionResult> matchAndEstimateMotion(const StereoCamera& ci, const StereoFeatures& fi, const StereoCamera& cj,
+                                            const StereoFeatures& fj, const LightChannelOptions& light,
+                                            const LightFeatures& light_features, const MatchOptions& matching,
+                                            const MotionOptions& motion, std::vector<CircularMatch>* matches) {
+  auto m = matchAndEstimateMotion(ci, fi, cj, fj, matching, motion, matches);
+  if (!light.wanted(m)) return m;
+  const auto [li, lj] = light_features();
+  std::vector<CircularMatch> light_matches;
+  m = light.prefer(std::move(m), matchAndEstimateMotion(ci, *li, cj, *lj, matching, motion, &light_matches));
+  if (matches && m && m->light_channel) *matches = std::move(light_matches);
+  return m;
+}
+
 }  // namespace planetary_perception::tube_localization

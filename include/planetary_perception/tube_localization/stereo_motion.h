@@ -6,7 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "planetary_perception/common/camera_model.h"
@@ -89,5 +91,16 @@ struct LightChannelOptions {
   /// than the first channel's, else the first's; neither: the first's reason, then the second's.
   Result<MotionResult> prefer(Result<MotionResult> first, Result<MotionResult> light) const;
 };
+
+/// The light channel's features of pairs i and j, asked for only when that channel is matched.
+using LightFeatures = std::function<std::pair<const StereoFeatures*, const StereoFeatures*>()>;
+
+/// matchAndEstimateMotion on the plain features, then, when light.wanted() it, on the light
+/// channel's, light.prefer() keeping one; matches (optional) are those of the motion kept.
+Result<MotionResult> matchAndEstimateMotion(const StereoCamera& camera_i, const StereoFeatures& features_i,
+                                            const StereoCamera& camera_j, const StereoFeatures& features_j,
+                                            const LightChannelOptions& light, const LightFeatures& light_features,
+                                            const MatchOptions& matching = {}, const MotionOptions& motion = {},
+                                            std::vector<CircularMatch>* matches = nullptr);
 
 }  // namespace planetary_perception::tube_localization
