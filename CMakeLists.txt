@@ -463,15 +463,28 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS world_capture_grid depot_map_build
     COMMENT "Rendering the tube localization test depot and its depot map")
   add_custom_target(pp_test_tube_depot DEPENDS ${PP_TEST_TUBE_DEPOT}/depot_map/depot_map.yaml)
+  # Opposing light: a north-lit reference at 80 degrees, the Fetch pair lit from the south.
+  set(PP_TEST_TUBE_LIGHT ${CMAKE_BINARY_DIR}/test_data/tube_depot_light)
+  add_custom_command(OUTPUT ${PP_TEST_TUBE_LIGHT}/depot_map/depot_map.yaml
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${PP_TEST_TUBE_LIGHT}
+    COMMAND world_capture_grid --out ${PP_TEST_TUBE_LIGHT}/captures --densities dense --distances 1
+      --angles 80 --heights 1.6 --lights north,south --rigs grasshopper --scale 0.5 --no-depth --quiet
+    COMMAND depot_map_build --data ${PP_TEST_TUBE_LIGHT}/captures --out ${PP_TEST_TUBE_LIGHT}/depot_map
+      --light north > /dev/null
+    DEPENDS world_capture_grid depot_map_build
+    COMMENT "Rendering the tube localization test depot under opposing light")
+  add_custom_target(pp_test_tube_depot_light DEPENDS ${PP_TEST_TUBE_LIGHT}/depot_map/depot_map.yaml)
   add_executable(test_tube_localization_node EXCLUDE_FROM_ALL test/ros/test_tube_localization.cpp)
   target_link_libraries(test_tube_localization_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
     ${PROJECT_NAME}_tube_localization ${PROJECT_NAME}_world)
   target_compile_definitions(test_tube_localization_node PRIVATE
     TUBE_LOCALIZATION_BIN="$<TARGET_FILE:tube_localization>")
-  add_dependencies(test_tube_localization_node tube_localization pp_test_tube_depot)
+  add_dependencies(test_tube_localization_node tube_localization pp_test_tube_depot pp_test_tube_depot_light)
   add_dependencies(tests test_tube_localization_node)
   add_rostest(test/ros/tube_localization.test DEPENDENCIES test_tube_localization_node
     ARGS dataset:=${PP_TEST_TUBE_DEPOT}/captures depot_map:=${PP_TEST_TUBE_DEPOT}/depot_map)
+  add_rostest(test/ros/tube_localization_light.test DEPENDENCIES test_tube_localization_node
+    ARGS dataset:=${PP_TEST_TUBE_LIGHT}/captures depot_map:=${PP_TEST_TUBE_LIGHT}/depot_map)
 
   # A synthetic mountain DEM, its skyline database (1 km x 1 km at 100 m: 121 candidates) and
   # queries rendered on candidates of the grid (the node's plumbing is under test, not the

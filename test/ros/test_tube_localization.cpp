@@ -1,6 +1,7 @@
 // tube_localization against a real master: a synthetic Fetch pair (with rock masks from its
 // labels) published on topics gives the tube within 5 mm of the world's ground truth, on the
-// result, ~tube_pose and through tf; bad input gets a BAD_INPUT result and the node carries on.
+// result, ~tube_pose and through tf (tube_localization_light.test: under opposing light, through
+// the light channel); bad input gets a BAD_INPUT result and the node carries on.
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -145,6 +146,10 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   ASSERT_EQ(result->status, TubeLocalization::SUCCESS) << result->message;
   EXPECT_EQ(result->header.frame_id, kLeftFrame);
   EXPECT_GE(result->inliers, 6u);
+  // Under the reference's light the plain features do; under opposing light only the light channel.
+  bool light_channel = false;
+  ros::NodeHandle("~").getParam("light_channel", light_channel);
+  EXPECT_EQ(result->light_channel, light_channel) << result->message;
   // The inliers come from the guided matches when the guided passes found more, else the circular ones.
   EXPECT_GE(result->guided_matches > 0 ? result->guided_matches : result->circular_matches, result->inliers);
   EXPECT_GT(result->fetch_features, result->circular_matches);
@@ -155,9 +160,9 @@ TEST(TubeLocalizationNode, LocalizesTheTubeWithin5mmOnTopicsAndTf) {
   const pp::Pose truth = f.fetch.T_map_cam.inverse() * f.ds.scene(f.fetch).T_map_tube;
   const pp::Pose estimate = pp::glue::toPose(result->tubes[0].pose.pose);
   const double error = (estimate.translation() - truth.translation()).norm();
-  std::printf("tube error %.2f mm (%u inliers of %u circular, %u guided matches, rms %.2f px, %.2f s)\n", 1e3 * error,
-              result->inliers, result->circular_matches, result->guided_matches, result->reprojection_rms_px,
-              result->processing_time_s);
+  std::printf("tube error %.2f mm (%s, %u inliers of %u circular, %u guided matches, rms %.2f px, %.2f s)\n",
+              1e3 * error, result->light_channel ? "light channel" : "plain features", result->inliers,
+              result->circular_matches, result->guided_matches, result->reprojection_rms_px, result->processing_time_s);
   EXPECT_LT(error, 0.005);
   const auto& c = result->tubes[0].pose.covariance;
   EXPECT_GT(c[0], 0.0);
