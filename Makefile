@@ -124,6 +124,12 @@ bench: build
 bench-tube: build
 	bash $(ROOT)/scripts/bench_tube_slices.sh --bin $(WS)/devel/lib/$(PKG) --out $(WS)/bench --jobs $(JOBS)
 
+# The all-pairs benchmark on the full capture grid (1,040 captures, 539,760 pairs): about 2 hours on
+# 2 cores, so not part of `make bench`. ARGS passes --shard k/N, --merge-only, --out.
+.PHONY: bench-tube-all
+bench-tube-all: build
+	bash $(ROOT)/scripts/bench_tube_all_pairs.sh --bin $(WS)/devel/lib/$(PKG) --jobs $(JOBS) $(ARGS)
+
 # Stereo SLAM: time per frame at three sizes, the real EuRoC clip, the world's whole loop traverse
 # (985 pairs rendered once into .ws/bench/slam_loop, about 2 minutes) with loop closure, and two replays of
 # its bag that must give identical trajectories.

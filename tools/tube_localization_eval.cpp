@@ -269,13 +269,14 @@ int main(int argc, char** argv) {
     }
   }
 
-  int successes = 0, from_light = 0;
+  int successes = 0, from_light = 0, within_2 = 0, within_4 = 0, beyond_10 = 0;
   double worst = 0;
   std::string worst_pair;
   for (const auto& r : results) {
     if (!r.success) continue;
     ++successes;
     from_light += r.light_channel;
+    within_2 += r.translation_mm <= 2, within_4 += r.translation_mm <= 4, beyond_10 += r.translation_mm > 10;
     if (r.translation_mm > worst) worst = r.translation_mm, worst_pair = r.reference + " -> " + r.query;
   }
   std::printf(
@@ -283,6 +284,9 @@ int main(int argc, char** argv) {
       results.size(), shard.second > 1 ? (" (shard " + shard_text + ")").c_str() : "", successes,
       results.empty() ? 0.0 : 100.0 * successes / results.size(), worst, worst_pair.empty() ? "" : " (",
       worst_pair.c_str(), worst_pair.empty() ? "" : ")");
+  if (successes)
+    std::printf("tube_localization_eval: of the successes, %d within 2 mm, %d within 4 mm, %d beyond 10 mm\n", within_2,
+                within_4, beyond_10);
   if (from_light) std::printf("tube_localization_eval: %d of the successes from the light channel\n", from_light);
   // Does the covariance flag the bad fits? Errors over their predicted 1-sigma.
   std::vector<double> z;
