@@ -56,7 +56,11 @@ report() {  # title, then the slice's options
 }
 for density in dense sparse; do
   report "$density, all ordered pairs" --densities "$density"
-  for field in angle distance height light rig; do
+  for d in 1 2; do  # the paper's success range (60 degrees dense, 40 sparse, at 2 m)
+    report "$density, $d m from the tube, pairs that differ in the view angle only" --densities "$density" \
+      --distances "$d" --vary angle
+  done
+  for field in distance height light rig; do
     report "$density, pairs that differ in the $field only" --densities "$density" --vary "$field"
   done
 done

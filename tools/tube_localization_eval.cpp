@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   tl::FeatureOptions fo;
   tl::MatchOptions mo;
   tl::MotionOptions so;
+  cli.option("max-features", fo.max_features, "SIFT features per image, strongest first (0: all)");
   cli.option("contrast", fo.contrast_threshold, "SIFT contrast threshold");
   cli.option("preprocess", fo.preprocess, "before SIFT: none, clahe, local_contrast or log_highpass");
   cli.option("local-sigma", fo.local_sigma_px, "local_contrast and log_highpass window [px]");
@@ -288,6 +289,29 @@ int main(int argc, char** argv) {
     std::printf("tube_localization_eval: of the successes, %d within 2 mm, %d within 4 mm, %d beyond 10 mm\n", within_2,
                 within_4, beyond_10);
   if (from_light) std::printf("tube_localization_eval: %d of the successes from the light channel\n", from_light);
+  // The paper's success range: successes by the view angles' difference, and how far apart every pair succeeds.
+  std::map<int, std::pair<int, int>> by_angle;  // difference [deg] -> (pairs, successes)
+  for (const auto& r : results) {
+    auto& [n, s] = by_angle[static_cast<int>(
+        std::lround(std::abs(byId.at(r.reference)->angle_deg - byId.at(r.query)->angle_deg)))];
+    ++n, s += r.success;
+  }
+  if (by_angle.size() > 1) {
+    std::string line;
+    int every = -1;
+    bool all_so_far = true;
+    for (const auto& [d, ns] : by_angle) {
+      line += " " + std::to_string(d) + "°: " + std::to_string(ns.second) + "/" + std::to_string(ns.first) + ",";
+      all_so_far = all_so_far && ns.second == ns.first;
+      if (all_so_far) every = d;
+    }
+    line.pop_back();
+    std::printf("tube_localization_eval: successes by view-angle difference:%s\n", line.c_str());
+    if (every >= 0)
+      std::printf("tube_localization_eval: every pair up to %d° apart succeeds\n", every);
+    else
+      std::printf("tube_localization_eval: some pairs of the same view angle fail\n");
+  }
   // Does the covariance flag the bad fits? Errors over their predicted 1-sigma.
   std::vector<double> z;
   int beyond = 0;
