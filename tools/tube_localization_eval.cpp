@@ -289,26 +289,18 @@ int main(int argc, char** argv) {
     std::printf("tube_localization_eval: of the successes, %d within 2 mm, %d within 4 mm, %d beyond 10 mm\n", within_2,
                 within_4, beyond_10);
   if (from_light) std::printf("tube_localization_eval: %d of the successes from the light channel\n", from_light);
-  // The paper's success range: successes by the view angles' difference, and how far apart every pair succeeds.
-  std::map<int, std::pair<int, int>> by_angle;  // difference [deg] -> (pairs, successes)
-  for (const auto& r : results) {
-    auto& [n, s] = by_angle[static_cast<int>(
-        std::lround(std::abs(byId.at(r.reference)->angle_deg - byId.at(r.query)->angle_deg)))];
-    ++n, s += r.success;
-  }
-  if (by_angle.size() > 1) {
+  // The paper's success range: successes by the view angles' difference.
+  std::vector<std::tuple<double, double, bool>> angles;
+  for (const auto& r : results)
+    angles.emplace_back(byId.at(r.reference)->angle_deg, byId.at(r.query)->angle_deg, r.success);
+  if (const auto range = tl::successRange(angles); range.by_difference.size() > 1) {
     std::string line;
-    int every = -1;
-    bool all_so_far = true;
-    for (const auto& [d, ns] : by_angle) {
+    for (const auto& [d, ns] : range.by_difference)
       line += " " + std::to_string(d) + "°: " + std::to_string(ns.second) + "/" + std::to_string(ns.first) + ",";
-      all_so_far = all_so_far && ns.second == ns.first;
-      if (all_so_far) every = d;
-    }
     line.pop_back();
     std::printf("tube_localization_eval: successes by view-angle difference:%s\n", line.c_str());
-    if (every >= 0)
-      std::printf("tube_localization_eval: every pair up to %d° apart succeeds\n", every);
+    if (range.every_up_to_deg >= 0)
+      std::printf("tube_localization_eval: every pair up to %d° apart succeeds\n", range.every_up_to_deg);
     else
       std::printf("tube_localization_eval: some pairs of the same view angle fail\n");
   }

@@ -1,5 +1,6 @@
 #include "planetary_perception/tube_localization/benchmark.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -101,6 +102,19 @@ std::optional<std::pair<int, int>> parseShard(const std::string& text) {
   char rest = 0;
   if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &rest) != 2 || n < 1 || k < 0 || k >= n) return std::nullopt;
   return std::pair{k, n};
+}
+
+SuccessRange successRange(const std::vector<std::tuple<double, double, bool>>& pairs) {
+  SuccessRange range;
+  for (const auto& [a, b, success] : pairs) {
+    auto& [n, s] = range.by_difference[static_cast<int>(std::lround(std::abs(a - b)))];
+    ++n, s += success;
+  }
+  for (const auto& [d, ns] : range.by_difference) {
+    if (ns.second != ns.first) break;
+    range.every_up_to_deg = d;
+  }
+  return range;
 }
 
 cv::Mat renderErrorTable(const std::string& title, const std::vector<std::string>& rows,

@@ -4,8 +4,10 @@
 // colour = tube translation error, grey = failure).
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -34,6 +36,16 @@ Result<std::vector<PairResult>> readPairCsv(const std::string& path);
 
 /// "k/N" with 0 <= k < N; empty on a malformed value.
 std::optional<std::pair<int, int>> parseShard(const std::string& text);
+
+/// The paper's success range: pairs and successes by the difference of the two view angles
+/// (rounded to a degree), and the largest difference up to which every pair succeeds (-1: a pair
+/// of the same angle fails).
+struct SuccessRange {
+  std::map<int, std::pair<int, int>> by_difference;  ///< degrees -> (pairs, successes)
+  int every_up_to_deg = -1;
+};
+/// One (reference angle, query angle, success) per pair [deg].
+SuccessRange successRange(const std::vector<std::tuple<double, double, bool>>& pairs);
 
 /// One cell of an error table: not evaluated, failed, or a translation error [mm].
 struct TableCell {

@@ -87,6 +87,20 @@ TEST(Benchmark, ShardsAreKOfN) {
   for (const char* bad : {"4/4", "-1/4", "1/0", "1", "a/b", "1/4x", ""}) EXPECT_FALSE(parseShard(bad)) << bad;
 }
 
+TEST(Benchmark, SuccessRangeIsTheLargestAngleDifferenceUpToWhichEveryPairSucceeds) {
+  // 0 and 20 degrees apart all succeed, one pair 40 apart fails, 60 apart succeeds again.
+  const auto range = successRange(
+      {{90, 90, true}, {60, 80, true}, {80, 60, true}, {60, 100.2, false}, {100, 60, true}, {120, 60, true}});
+  EXPECT_EQ(range.every_up_to_deg, 20);
+  ASSERT_EQ(range.by_difference.size(), 4u);
+  EXPECT_EQ(range.by_difference.at(0), (std::pair{1, 1}));
+  EXPECT_EQ(range.by_difference.at(20), (std::pair{2, 2}));
+  EXPECT_EQ(range.by_difference.at(40), (std::pair{2, 1}));
+  EXPECT_EQ(range.by_difference.at(60), (std::pair{1, 1}));
+  EXPECT_EQ(successRange({{90, 90, false}, {60, 80, true}}).every_up_to_deg, -1);
+  EXPECT_TRUE(successRange({}).by_difference.empty());
+}
+
 TEST(Benchmark, ErrorTablesColourCellsByErrorGreyForFailuresBlackWhenNotEvaluated) {
   const std::vector<std::string> axis{"a60", "a90", "a120"};
   std::vector<std::vector<TableCell>> cells(3, std::vector<TableCell>(3));
