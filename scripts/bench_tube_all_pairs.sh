@@ -34,10 +34,12 @@ mkdir -p "$out"
 [ -f "$grid/index.yaml" ] || "$bin/world_capture_grid" --jobs "$jobs" --no-depth --out "$grid"
 eval_tool() { "$bin/tube_localization_eval" --data "$grid" --jobs "$jobs" "$@"; }
 
-# One run per scene: a scene's features are computed once and kept in memory for its pairs.
+# The grid's scenes (rock densities); one run per scene: its features are computed once and kept
+# in memory for its pairs.
+densities=$(tail -n +2 "$grid/index.csv" | cut -d, -f2 | sort -u)
 suffix=${shard:+_shard${shard/\//of}}
 if ! $merge_only; then
-  for density in dense sparse; do
+  for density in $densities; do
     csv="$out/pairs_$density$suffix.csv"
     [ -f "$csv" ] && { echo "$csv exists: kept"; continue; }
     echo "tube localization, all pairs of the $density scene${shard:+, shard $shard}:"
@@ -52,9 +54,9 @@ csvs=("$out"/pairs_*.csv)
 report() {  # title, then the slice's options
   local title=$1; shift
   echo "$title:"
-  eval_tool --merge "${csvs[@]}" "$@" 2>&1 | grep '^tube_localization_eval' | sed 's/^tube_localization_eval: /  /'
+  eval_tool --merge "${csvs[@]}" "$@" 2>&1 | sed -n 's/^tube_localization_eval: /  /p' || true  # (no such pairs)
 }
-for density in dense sparse; do
+for density in $densities; do
   report "$density, all ordered pairs" --densities "$density"
   for d in 1 2; do  # the paper's success range (60 degrees dense, 40 sparse, at 2 m)
     report "$density, $d m from the tube, pairs that differ in the view angle only" --densities "$density" \

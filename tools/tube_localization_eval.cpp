@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
     if (range.every_up_to_deg >= 0)
       std::printf("tube_localization_eval: every pair up to %d° apart succeeds\n", range.every_up_to_deg);
     else
-      std::printf("tube_localization_eval: some pairs of the same view angle fail\n");
+      std::printf("tube_localization_eval: not every pair of the closest view angles succeeds\n");
   }
   // Does the covariance flag the bad fits? Errors over their predicted 1-sigma.
   std::vector<double> z;

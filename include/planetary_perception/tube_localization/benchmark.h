@@ -38,8 +38,8 @@ Result<std::vector<PairResult>> readPairCsv(const std::string& path);
 std::optional<std::pair<int, int>> parseShard(const std::string& text);
 
 /// The paper's success range: pairs and successes by the difference of the two view angles
-/// (rounded to a degree), and the largest difference up to which every pair succeeds (-1: a pair
-/// of the same angle fails).
+/// (rounded to a degree), and the largest difference up to which every pair succeeds (-1: not
+/// every pair of the smallest difference).
 struct SuccessRange {
   std::map<int, std::pair<int, int>> by_difference;  ///< degrees -> (pairs, successes)
   int every_up_to_deg = -1;
