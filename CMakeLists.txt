@@ -316,6 +316,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_common
     test/unit/common/test_camera_info_io.cpp
     test/unit/common/test_camera_model.cpp
+    test/unit/common/test_cli.cpp
     test/unit/common/test_config.cpp
     test/unit/common/test_memory.cpp
     test/unit/common/test_rotation_averaging.cpp

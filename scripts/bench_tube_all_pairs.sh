@@ -51,10 +51,11 @@ fi
 
 csvs=("$out"/pairs_*.csv)
 [ -f "${csvs[0]}" ] || { echo "$0: no pairs_*.csv in $out" >&2; exit 1; }
+merge=$(IFS=,; echo "${csvs[*]}")  # the eval's lists are comma-separated
 report() {  # title, then the slice's options
   local title=$1; shift
   echo "$title:"
-  eval_tool --merge "${csvs[@]}" "$@" 2>&1 | sed -n 's/^tube_localization_eval: /  /p' || true  # (no such pairs)
+  eval_tool --merge "$merge" "$@" 2>&1 | sed -n 's/^tube_localization_eval: /  /p' || true  # (no such pairs)
 }
 for density in $densities; do
   report "$density, all ordered pairs" --densities "$density"

@@ -132,6 +132,8 @@ int CommandLine::parse(int argc, char** argv) {
       return 0;
     }
     if (arg.rfind("--", 0) != 0) {
+      // A tool that takes none would drop it silently, e.g. a second file after a list option.
+      if (positional_usage_.empty()) return error("unexpected argument '" + arg + "' (lists are comma-separated)");
       positional_.push_back(arg);
       continue;
     }
