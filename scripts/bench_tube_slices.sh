@@ -35,6 +35,9 @@ render "${grid}_l7" --seed 7 --densities dense --angles 60,90,120 --distances 1 
 render "${grid}_w" --distances 1 --heights 1.6 --lights all --rigs grasshopper
 # All pairs of view angles x lightings (65 captures, 4,160 ordered pairs), with error tables.
 render "${grid}_al" --densities dense --distances 1 --heights 1.6 --rigs grasshopper
+# 2 m from the tube at half and at full resolution (the paper's success range at 2 m).
+render "${grid}_2m" --distances 2 --heights 1.6 --lights all --rigs grasshopper
+render "${grid}_2m_full" --distances 2 --heights 1.6 --lights all --rigs grasshopper --scale 1.0
 render "${grid}_c" --densities dense --angles 60,90,120 --conditions clean,tube_half_buried,tube_buried,dusty \
   --distances 1 --heights 1.6 --lights all --rigs grasshopper
 
@@ -56,6 +59,10 @@ for mode in guided paper; do
   run distances --data "${grid}_a" --angles 60,90,120 --vary distance
   run heights --data "${grid}_a" --angles 60,90,120 --vary height
   run rigs --data "${grid}_a" --angles 60,90,120 --vary rig
+  for d in dense sparse; do
+    run "${d}_2m" --data "${grid}_2m" --densities "$d" --vary angle
+    run "${d}_2m_full_res" --data "${grid}_2m_full" --densities "$d" --vary angle
+  done
   run angles_x_lights --data "${grid}_al" --vary distance,angle,height,light,rig --tables "$out/tube_tables_$mode"
   for c in tube_half_buried tube_buried dusty; do
     run "clean_vs_$c" --data "${grid}_c" --conditions "clean,$c" --vary angle,condition --from clean
