@@ -436,7 +436,9 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_ros_glue ${PROJECT_NAME}_ros gtest_main)
 
-  # A small capture dataset for the tests, made by the build.
+  # The data the tests use, made by the build. Each rostest takes this folder as its one argument.
+  set(PP_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
+  # A small capture dataset for the tests.
   set(PP_TEST_DEPOT ${CMAKE_BINARY_DIR}/test_data/depot)
   add_custom_command(OUTPUT ${PP_TEST_DEPOT}/index.yaml
     COMMAND world_capture_grid --out ${PP_TEST_DEPOT} --densities sparse --distances 1,2 --angles 0,90,180
@@ -451,7 +453,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_depot_publisher_node PRIVATE DEPOT_PUBLISHER_BIN="$<TARGET_FILE:depot_publisher>")
   add_dependencies(test_depot_publisher_node depot_publisher pp_test_depot)
   add_dependencies(tests test_depot_publisher_node)
-  add_rostest(test/ros/depot_publisher.test ARGS dataset:=${PP_TEST_DEPOT} DEPENDENCIES test_depot_publisher_node)
+  add_rostest(test/ros/depot_publisher.test ARGS test_data:=${PP_TEST_DATA} DEPENDENCIES test_depot_publisher_node)
 
   # A dense capture set at half resolution and its depot map (references at 70 and 90 degrees).
   set(PP_TEST_TUBE_DEPOT ${CMAKE_BINARY_DIR}/test_data/tube_depot)
@@ -483,9 +485,9 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_tube_localization_node tube_localization pp_test_tube_depot pp_test_tube_depot_light)
   add_dependencies(tests test_tube_localization_node)
   add_rostest(test/ros/tube_localization.test DEPENDENCIES test_tube_localization_node
-    ARGS dataset:=${PP_TEST_TUBE_DEPOT}/captures depot_map:=${PP_TEST_TUBE_DEPOT}/depot_map)
+    ARGS test_data:=${PP_TEST_DATA})
   add_rostest(test/ros/tube_localization_light.test DEPENDENCIES test_tube_localization_node
-    ARGS dataset:=${PP_TEST_TUBE_LIGHT}/captures depot_map:=${PP_TEST_TUBE_LIGHT}/depot_map)
+    ARGS test_data:=${PP_TEST_DATA})
 
   # A synthetic mountain DEM, its skyline database (1 km x 1 km at 100 m: 121 candidates) and
   # queries rendered on candidates of the grid (the node's plumbing is under test, not the
@@ -510,7 +512,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_skyline_localization_node skyline_localization pp_test_skyline)
   add_dependencies(tests test_skyline_localization_node)
   add_rostest(test/ros/skyline_localization.test DEPENDENCIES test_skyline_localization_node
-    ARGS data:=${PP_TEST_SKYLINE})
+    ARGS test_data:=${PP_TEST_DATA})
   add_executable(test_skyline_query_publisher_node EXCLUDE_FROM_ALL test/ros/test_skyline_query_publisher.cpp)
   target_link_libraries(test_skyline_query_publisher_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros
     ${PROJECT_NAME}_skyline_localization)
@@ -519,11 +521,10 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_skyline_query_publisher_node skyline_query_publisher skyline_localization pp_test_skyline)
   add_dependencies(tests test_skyline_query_publisher_node)
   add_rostest(test/ros/skyline_query_publisher.test DEPENDENCIES test_skyline_query_publisher_node
-    ARGS data:=${PP_TEST_SKYLINE})
+    ARGS test_data:=${PP_TEST_DATA})
 
   # The shipped models against their recorded scores, on slices of their synthetic test sets (same
   # generators and seeds as in models/README.md) and on the real data in ../shared/data.
-  set(PP_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
   add_custom_command(OUTPUT ${PP_TEST_DATA}/depot_unseen/index.yaml
     COMMAND world_capture_grid --out ${PP_TEST_DATA}/depot_unseen --seed 12 --scale 0.25 --distances 1 --angles 100
       --heights 1.6 --lights all,west --no-depth --quiet
@@ -572,7 +573,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_segmentation_node segmentation pp_test_model)
   add_dependencies(tests test_segmentation_node)
   # (Launch arguments become part of a target's name: keep them short.)
-  add_rostest(test/ros/segmentation.test DEPENDENCIES test_segmentation_node ARGS test_data:=${CMAKE_BINARY_DIR}/test_data)
+  add_rostest(test/ros/segmentation.test DEPENDENCIES test_segmentation_node ARGS test_data:=${PP_TEST_DATA})
 
   # A 12-frame stereo sequence (EuRoC layout and bag) for the bag-replay rostest.
   set(PP_TEST_SEQUENCE ${CMAKE_BINARY_DIR}/test_data/sequence)
@@ -586,8 +587,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sequence_replay ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros)
   add_dependencies(test_sequence_replay pp_test_sequence)
   add_dependencies(tests test_sequence_replay)
-  add_rostest(test/ros/sequence_replay.test DEPENDENCIES test_sequence_replay
-    ARGS bag:=${PP_TEST_SEQUENCE}/sequence.bag euroc:=${PP_TEST_SEQUENCE})
+  add_rostest(test/ros/sequence_replay.test DEPENDENCIES test_sequence_replay ARGS test_data:=${PP_TEST_DATA})
 
   # The stereo SLAM node on a 40-frame sequence (the 40 m x 50 m site, construction rig at 484x366, no
   # mast pans; about 6 s to render) replayed from a bag against its ground truth, and on bad input
@@ -604,8 +604,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_stereo_slam_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_dense_mapping)
   add_dependencies(test_stereo_slam_node stereo_slam pp_test_slam_sequence)
   add_dependencies(tests test_stereo_slam_node)
-  add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node
-    ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag)
+  add_rostest(test/ros/stereo_slam.test DEPENDENCIES test_stereo_slam_node ARGS test_data:=${PP_TEST_DATA})
 
   # replay.launch (the SLAM sequence in a loop) and record.launch as users run them.
   set(PP_TEST_RECORD ${CMAKE_BINARY_DIR}/test_data/replay_record)
@@ -614,8 +613,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_replay ${GTEST_LIBRARIES} ${catkin_LIBRARIES})
   add_dependencies(test_replay segmentation stereo_slam pp_test_slam_sequence)
   add_dependencies(tests test_replay)
-  add_rostest(test/ros/replay.test DEPENDENCIES test_replay
-    ARGS bag:=${PP_TEST_SLAM_SEQUENCE}/sequence.bag record_prefix:=${PP_TEST_RECORD}/recorded)
+  add_rostest(test/ros/replay.test DEPENDENCIES test_replay ARGS test_data:=${PP_TEST_DATA})
 
   # The toolpoint servo against the simulated arm: pose setpoints and twists to the target, bad goals.
   add_rostest_gtest(test_toolpoint_servo_node test/ros/toolpoint_servo.test test/ros/test_toolpoint_servo.cpp)
@@ -641,5 +639,5 @@ if(CATKIN_ENABLE_TESTING)
     segmentation simulated_arm skyline_localization stereo_slam toolpoint_servo tube_localization)
   add_dependencies(tests test_bad_input_campaign_node)
   add_rostest(test/ros/bad_input_campaign.test DEPENDENCIES test_bad_input_campaign_node
-    ARGS test_data:=${CMAKE_BINARY_DIR}/test_data)
+    ARGS test_data:=${PP_TEST_DATA})
 endif()
