@@ -539,7 +539,7 @@ if(CATKIN_ENABLE_TESTING)
   # A segmentation model made by the training script: two Adam steps on the test depot.
   set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
   add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
-    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube
+    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube --arch table1
       --data ${PP_TEST_DEPOT} --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
       --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
     DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py

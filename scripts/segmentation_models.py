@@ -4,7 +4,8 @@
   convolutions, each followed by 2x2 max-pooling, three deconvolutions), with the kernel sizes and
   strides of the paper at full resolution (2448x2048) or halved, plus (optional) two FCN skip
   connections and a context block at the bottleneck. Greyscale input, per-pixel softmax over its classes.
-- SkyNet: a small U-Net for sky / terrain (DeepLab is too big to train here).
+- UNet: a small U-Net for sky / terrain (DeepLab is too big to train here), and an alternative to
+  Table1Net for rock / sand / tube (train_segmentation.py --arch unet).
 
 Both take a [N, 1, H, W] float image in [0, 1] with H and W multiples of `stride` and return
 per-pixel class probabilities [N, C, H, W].
@@ -99,9 +100,9 @@ class Table1Net(nn.Module):
         return torch.softmax(self.logits(x) + self.prior, dim=1)
 
 
-class SkyNet(nn.Module):
+class UNet(nn.Module):
     """A small U-Net: five stride-2 stages down (a receptive field that sees the sky above the
-    ground), five up with skip connections; stride 32."""
+    ground, or a whole large rock), five up with skip connections; stride 32."""
 
     def __init__(self, classes=2, width=16, stages=5):
         super().__init__()

@@ -30,7 +30,7 @@ import torch
 import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from segmentation_models import SkyNet, Table1Net, export_onnx  # noqa: E402
+from segmentation_models import Table1Net, UNet, export_onnx  # noqa: E402
 
 IGNORE = 255
 TASKS = {
@@ -234,6 +234,9 @@ def main():
     p.add_argument("--input-width", type=int, default=612,
                    help="working width: every image is resized to it (keeping its aspect), here and in C++")
     p.add_argument("--crop", default="240x256", help="training crop WxH (multiples of the network stride)")
+    p.add_argument("--arch", choices=("table1", "unet"),
+                   help="network: table1 (the paper's Table 1, with the options below; rock_sand_tube only) or unet "
+                        "(the small U-Net); default: table1 for rock_sand_tube, unet for sky_terrain")
     p.add_argument("--scale", type=float, default=0.5, help="Table 1 layer table: 1.0 (2448x2048) or 0.5")
     p.add_argument("--width", type=float, default=0.25, help="filters relative to the paper's (Table 1) or base width (sky)")
     p.add_argument("--no-skips", action="store_true", help="without the FCN skip connections")
@@ -279,9 +282,12 @@ def main():
         raise SystemExit(f"--context-dilations '{a.context_dilations}': dilations must be at least 1")
 
     folders = [folder_samples(folder) for folder in a.data]
+    arch = a.arch or ("table1" if a.task == "rock_sand_tube" else "unet")
+    if arch == "table1" and a.task != "rock_sand_tube":
+        raise SystemExit(f"--arch table1 is the rock/sand/tube network, not {a.task}'s")
     model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context,
-                       dilations=dilations, refine=a.refine) if a.task == "rock_sand_tube"
-             else SkyNet(len(classes), max(4, int(16 * a.width * 4))))
+                       dilations=dilations, refine=a.refine) if arch == "table1"
+             else UNet(len(classes), max(4, int(16 * a.width * 4))))
     sh, sw = model.stride
     if ch % sh or cw % sw:
         raise SystemExit(f"--crop {cw}x{ch}: width must be a multiple of {sw} and height of {sh}")
@@ -402,7 +408,7 @@ def main():
         tests[os.path.basename(os.path.normpath(folder))] = summary(tcms["all"])
         print(f"test {folder}: {tests[os.path.basename(os.path.normpath(folder))]}", flush=True)
 
-    meta = dict(task=a.task, classes=classes, input="greyscale [0, 1], 1x1xHxW", stride=[sh, sw],
+    meta = dict(task=a.task, arch=arch, classes=classes, input="greyscale [0, 1], 1x1xHxW", stride=[sh, sw],
                 top_connected=top,
                 input_width=a.input_width, command=" ".join(os.path.basename(v) if v == sys.argv[0] else v
                                                             for v in sys.argv),
