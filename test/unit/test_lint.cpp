@@ -1,5 +1,9 @@
-// The package stays catkin_lint clean (strict) and formatted with .clang-format.
+// The package stays catkin_lint clean (strict) and formatted with .clang-format, and its rostests
+// configure in any checkout.
 #include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -37,4 +41,25 @@ TEST(Lint, SourcesAreClangFormatted) {
                            "' && find include src nodes test tools bench \\( -name '*.h' -o -name '*.cpp' \\)"
                            " -print0 | xargs -0 clang-format --dry-run --Werror");
   EXPECT_EQ(r.status, 0) << "run 'make format':\n" << r.output.substr(0, 4000);
+}
+
+TEST(Lint, RostestArgumentsCarryNoPathButTheTestDataFolder) {
+  // add_rostest puts its launch arguments into target and folder names: two full paths there went
+  // past the 255 bytes a file name may have in a checkout under /check/work/main, and CMake failed.
+  std::ifstream in(kRoot + "/CMakeLists.txt");
+  ASSERT_TRUE(in) << kRoot << "/CMakeLists.txt";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string cmake = text.str();
+  const std::regex call(R"(add_rostest\(([^)]*)\))"), arg(R"((\w+):=(\S+))");
+  int calls = 0;
+  for (std::sregex_iterator c(cmake.begin(), cmake.end(), call), end; c != end; ++c, ++calls) {
+    const std::string body = (*c)[1];
+    for (std::sregex_iterator a(body.begin(), body.end(), arg); a != end; ++a) {
+      const std::string value = (*a)[2];
+      if (value.find('/') != std::string::npos || value.find("${") != std::string::npos)
+        EXPECT_EQ((*a).str(), "test_data:=${PP_TEST_DATA}") << "in add_rostest(" << body << ")";
+    }
+  }
+  EXPECT_GE(calls, 10) << "add_rostest calls found in CMakeLists.txt";
 }
