@@ -436,7 +436,9 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_ros_glue ${PROJECT_NAME}_ros gtest_main)
 
-  # The data the tests use, made by the build. Each rostest takes this folder as its one argument.
+  # The data the tests use, made by the build. Each rostest takes this folder as its one path argument:
+  # add_rostest puts launch arguments into target and folder names, and full paths there outgrow a file
+  # name's 255 bytes in a long checkout path (test_lint checks it).
   set(PP_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
   # A small capture dataset for the tests.
   set(PP_TEST_DEPOT ${CMAKE_BINARY_DIR}/test_data/depot)
@@ -572,7 +574,6 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_segmentation_node ${GTEST_LIBRARIES} ${PROJECT_NAME}_ros ${PROJECT_NAME}_segmentation)
   add_dependencies(test_segmentation_node segmentation pp_test_model)
   add_dependencies(tests test_segmentation_node)
-  # (Launch arguments become part of a target's name: keep them short.)
   add_rostest(test/ros/segmentation.test DEPENDENCIES test_segmentation_node ARGS test_data:=${PP_TEST_DATA})
 
   # A 12-frame stereo sequence (EuRoC layout and bag) for the bag-replay rostest.
