@@ -15,6 +15,7 @@
 #include <thread>
 
 #include <actionlib/client/simple_action_client.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <gtest/gtest.h>
@@ -359,6 +360,20 @@ TEST(ToolpointServoNode, WithoutCameraInfoAGoalIsAbortedNamingTheTopic) {
       ros::WallDuration(0.1).sleep();
     }
   });
+  // The goal goes out only once the node's diagnostics count an image: under load the image subscription
+  // can take longer to connect than the node's 1 s wait for camera_info, which then rightly counts 0 images.
+  std::atomic<bool> counted{false};
+  ros::Subscriber diagnostics = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 10, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& array) {
+        for (const auto& status : array->status) {
+          if (status.name.rfind("toolpoint_servo_no_info:", 0) != 0) continue;
+          for (const auto& kv : status.values)
+            if (kv.key == "images received" && kv.value != "0") counted = true;
+        }
+      });
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(30);
+  while (!counted && ros::WallTime::now() < until) ros::WallDuration(0.05).sleep();
+  ASSERT_TRUE(counted) << "toolpoint_servo_no_info never counted an image on silent_camera/image_raw";
   Client client("toolpoint_servo_no_info/servo_to_target", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(30)));
   pp::ServoToTargetGoal g = poseRig().goal();
