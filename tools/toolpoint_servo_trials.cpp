@@ -210,10 +210,16 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
         (prior.translation_known ? registrar : first_registrar)->registerImages(view, context, prior);
     trial.registration_s += seconds(t0);
     const tp::ServoStep step = controller.update(reg);
-    if (st.verbose)
-      std::fprintf(stderr, "  trial %d it %d [%s %s, %d/%d inliers, %.2f s] %s\n", index, controller.iterations(),
-                   method_name.c_str(), tp::toString(reg.status), reg.inliers, reg.correspondences, reg.seconds,
-                   step.reason.c_str());
+    if (st.verbose) {
+      // The view's scale onto the context: the prior's and the registration's against the truth.
+      const double truth = trueToolToContext(arm).scale;
+      std::fprintf(stderr,
+                   "  trial %d it %d [%s %s, %d/%d inliers, %.2f s; scale / truth: prior %.3f, registered %.3f; "
+                   "distance %.3f m] %s\n",
+                   index, controller.iterations(), method_name.c_str(), tp::toString(reg.status), reg.inliers,
+                   reg.correspondences, reg.seconds, prior.query_to_reference.scale / truth,
+                   reg.query_to_reference.scale / truth, step.distance_m, step.reason.c_str());
+    }
     if (!arm.move(step.delta)) controller.halt("the move would leave the arm's workspace");
   }
   trial.iterations = controller.iterations();
@@ -320,7 +326,8 @@ int main(int argc, char** argv) {
   cli.flag("no-context-distance", no_context_distance,
            "distances from the toolpoint's estimate and the commanded moves only, not from the context camera's "
            "estimate and each registration's scale");
-  cli.flag("verbose", verbose, "print every servo step on stderr");
+  cli.flag("verbose", verbose,
+           "print every servo step on stderr, with the prior's and the registration's scale over the true one");
   bool save_views = false;
   cli.flag("save-views", save_views,
            "write each trial's context image and every toolpoint view it registered into --out "
