@@ -34,7 +34,7 @@ find_package(catkin REQUIRED COMPONENTS
 
 # Libraries the ROS-free modules may use.
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS calib3d core dnn features2d imgcodecs imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS calib3d core dnn features2d imgcodecs imgproc ximgproc)
 find_package(PCL REQUIRED COMPONENTS common io kdtree registration search)
 find_package(octomap REQUIRED)
 find_package(Ceres REQUIRED)

@@ -6,5 +6,8 @@ masks:
 # over-exposed ground the network takes for sky is dropped. false for a camera rolled so far
 # that the sky meets a side edge only.
 top_connected: true
+# The model's edge refinement (its YAML's edge_refinement: the probabilities guided-filtered by the
+# image, which puts the sky's boundary on the image's edges); false: the network's coarse boundary.
+edge_refinement: true
 publish_overlay: true
 overlay_alpha: 0.45

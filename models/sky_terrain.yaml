@@ -10,6 +10,11 @@ stride:
 # network's alone): sky is kept only where it reaches the image's top row (models/README.md).
 top_connected:
 - sky
+# Added after training too (the script writes it for sky_terrain since 2026-12-18; the scores below
+# stay the network's): the probabilities guided-filtered by the image (models/README.md).
+edge_refinement:
+  radius: 30
+  eps: 0.0001
 input_width: 306
 command: train_segmentation.py --task sky_terrain --data /tmp/ppdata/horizons_train
   --test /tmp/ppdata/horizons_unseen --test /work/shared/data/marsscapes_137_1 --input-width

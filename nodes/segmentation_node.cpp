@@ -30,6 +30,7 @@ class SegmentationNode {
     if (!loaded) throw pp::ConfigError("parameter '" + pnh.resolveName("model") + "': " + loaded.error());
     segmenter_ = std::make_unique<seg::Segmenter>(std::move(loaded.value()));
     segmenter_->setTopConnected(cfg_.top_connected);
+    if (!cfg_.edge_refinement) segmenter_->setEdgeRefinement({});
     for (std::size_t i = 0; i < cfg_.masks.size(); ++i)
       if (segmenter_->classIndex(cfg_.masks[i].class_name) < 0)
         throw pp::ConfigError("parameter '" + pnh.resolveName("masks") + "[" + std::to_string(i) + "]/class': '" +

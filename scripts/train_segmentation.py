@@ -37,7 +37,11 @@ TASKS = {
     "rock_sand_tube": {"classes": ["sand", "rock", "tube"]},
     # top_connected: classes kept only where they reach the image's top row (the C++ Segmenter
     # applies the same after the network, from the model's YAML).
-    "sky_terrain": {"classes": ["terrain", "sky"], "top_connected": ["sky"]},
+    # edge_refinement: the C++ Segmenter guided-filters the probabilities by the image (radius in
+    # working-width pixels), chosen on horizon views of seed 31, neither training nor test sites;
+    # the scores this script writes are the network's without it.
+    "sky_terrain": {"classes": ["terrain", "sky"], "top_connected": ["sky"],
+                    "edge_refinement": {"radius": 30, "eps": 1e-4}},
 }
 # AI4Mars mask values: 0 soil, 1 bedrock, 2 sand, 3 big rock, 255 unlabelled.
 AI4MARS_TO_LABEL = {0: 0, 1: 1, 2: 0, 3: 1}
@@ -409,7 +413,7 @@ def main():
         print(f"test {folder}: {tests[os.path.basename(os.path.normpath(folder))]}", flush=True)
 
     meta = dict(task=a.task, arch=arch, classes=classes, input="greyscale [0, 1], 1x1xHxW", stride=[sh, sw],
-                top_connected=top,
+                top_connected=top, edge_refinement=TASKS[a.task].get("edge_refinement", {"radius": 0}),
                 input_width=a.input_width, command=" ".join(os.path.basename(v) if v == sys.argv[0] else v
                                                             for v in sys.argv),
                 val_folders=list(extra_val), seed=a.seed, folds=a.folds, fold=a.fold % a.folds,

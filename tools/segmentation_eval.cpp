@@ -32,12 +32,24 @@ int main(int argc, char** argv) {
   cli.option("max-images", max_images, "score at most this many images (0: all)");
   cli.option("folds", folds, "with --fold: score only one fold, as the training script splits a folder");
   cli.option("fold", fold, "the fold to score (0 .. folds - 1)");
-  cli.flag("raw", raw, "the network alone: without the model's top_connected classes (sky reaching the top row)");
+  cli.flag("raw", raw,
+           "the network alone: without the model's top_connected classes (sky reaching the top row) and "
+           "edge_refinement");
+  int edge_radius = 0;
+  double edge_eps = 0;
+  cli.option("edge-radius", edge_radius,
+             "edge refinement's radius in working-width pixels, over the model's (0: none)");
+  cli.option("edge-eps", edge_eps, "edge refinement's eps, over the model's");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   auto segmenter = seg::Segmenter::load(model);
   if (!segmenter) return fail(segmenter.error(), 2);
   segmenter.value().setTopConnected(!raw);
+  seg::Segmenter::EdgeRefinement refinement = raw ? seg::Segmenter::EdgeRefinement{} : segmenter->edgeRefinement();
+  if (cli.given("edge-radius")) refinement.radius = edge_radius;
+  if (cli.given("edge-eps")) refinement.eps = edge_eps;
+  if (refinement.radius < 0 || !(refinement.eps > 0)) return fail("need --edge-radius >= 0 and --edge-eps > 0", 2);
+  segmenter.value().setEdgeRefinement(refinement);
   auto listed = seg::labelledFolder(data, folds, fold);
   if (!listed) return fail(listed.error(), 2);
   std::vector<seg::LabelledImage> items = *listed;

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/edge_filter.hpp>
 
 namespace planetary_perception::segmentation {
 
@@ -25,6 +26,12 @@ Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
     if (meta["input_width"]) s.input_width_ = meta["input_width"].as<int>();
     if (s.input_width_ < 0) return R::failure(meta_path + ": input_width must be >= 0 (0: the image's own width)");
     if (meta["top_connected"]) s.top_connected_ = meta["top_connected"].as<std::vector<std::string>>();
+    if (const YAML::Node r = meta["edge_refinement"]) {
+      s.refinement_.radius = r["radius"].as<int>();
+      if (r["eps"]) s.refinement_.eps = r["eps"].as<double>();
+      if (s.refinement_.radius < 0 || !(s.refinement_.eps > 0))
+        return R::failure(meta_path + ": edge_refinement needs radius >= 0 (0: none) and eps > 0");
+    }
   } catch (const YAML::Exception& e) {
     return R::failure(meta_path + ": cannot read the model's classes and stride (" + e.msg + ")");
   }
@@ -69,6 +76,7 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
     grey = image;
   else
     return R::failure("unsupported image type (mono8, bgr8 or 32FC1 expected)");
+  const cv::Mat guide = grey;  // full resolution, for the edge refinement
   // The network sees objects at the scale it was trained on: resize to its working width.
   const bool resize = input_width_ > 0 && input_width_ != grey.cols;
   if (resize) {
@@ -99,6 +107,10 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
       p = p.clone();
     result.probabilities.push_back(p);
   }
+  if (refinement_.radius > 0)
+    refineEdges(result.probabilities, guide,
+                std::max(1, cvRound(refinement_.radius * static_cast<double>(image.cols) / grey.cols)),
+                refinement_.eps);
   result.labels = cv::Mat::zeros(image.size(), CV_8UC1);
   cv::Mat best = result.probabilities[0].clone();
   for (std::size_t c = 1; c < result.probabilities.size(); ++c) {
@@ -109,6 +121,27 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
   if (apply_top_connected_)
     for (const std::string& name : top_connected_) keepTopConnected(result, classIndex(name));
   return R::success(std::move(result));
+}
+
+void Segmenter::refineEdges(std::vector<cv::Mat>& probabilities, const cv::Mat& guide, int radius_px, double eps) {
+  if (probabilities.empty() || radius_px < 1) return;
+  // The guide's local statistics once, for every class. The filter is linear and keeps constants,
+  // so the last class is 1 minus the others, filtered or not.
+  const cv::Ptr<cv::ximgproc::GuidedFilter> filter = cv::ximgproc::createGuidedFilter(guide, radius_px, eps);
+  cv::Mat& last = probabilities.back();
+  last.setTo(1);
+  for (std::size_t c = 0; c + 1 < probabilities.size(); ++c) {
+    filter->filter(probabilities[c].clone(), probabilities[c]);
+    last -= probabilities[c];
+  }
+  // The local linear model can overshoot [0, 1]: clamp at 0 and renormalise.
+  cv::Mat sum = cv::Mat::zeros(last.size(), CV_32F);
+  for (cv::Mat& p : probabilities) {
+    cv::max(p, 0, p);
+    sum += p;
+  }
+  cv::max(sum, 1e-6, sum);
+  for (cv::Mat& p : probabilities) cv::divide(p, sum, p);
 }
 
 void Segmenter::keepTopConnected(Output& output, int class_index) {

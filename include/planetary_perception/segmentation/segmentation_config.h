@@ -19,6 +19,9 @@ struct SegmentationConfig {
   /// Keep the model's top_connected classes (its YAML: sky) only where they reach the image's top
   /// row; false: the network's labels alone (a camera rolled so far that the sky meets a side edge only).
   bool top_connected = true;
+  /// Apply the model's edge_refinement (its YAML: the sky model's guided filter); false: the
+  /// network's boundaries, as coarse as its working width.
+  bool edge_refinement = true;
   bool publish_overlay = true;  ///< colour overlay for rviz
   double overlay_alpha = 0.45;  ///< weight of the class colours in the overlay
 
@@ -33,6 +36,7 @@ struct SegmentationConfig {
       c.masks.push_back(spec);
     }
     r.read("top_connected", c.top_connected);
+    r.read("edge_refinement", c.edge_refinement);
     r.read("publish_overlay", c.publish_overlay);
     r.read("overlay_alpha", c.overlay_alpha, inRange(0.0, 1.0));
     return c;

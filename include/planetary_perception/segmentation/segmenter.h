@@ -30,7 +30,8 @@ class Segmenter {
 
   /// Any size, mono8, bgr8 or CV_32FC1 in [0, 1]: resized to the model's working width (its
   /// input_width, which keeps objects at the scale the network learnt), padded by reflection to
-  /// the network's stride, and the probabilities cropped and resized back to the image's size.
+  /// the network's stride, and the probabilities cropped, resized back to the image's size and
+  /// edge-refined (setEdgeRefinement).
   /// Fails on an empty image or another type. Classes the model's YAML lists as top_connected
   /// (sky) are kept only where they connect to the image's top row (see keepTopConnected).
   Result<Output> run(const cv::Mat& image);
@@ -44,6 +45,23 @@ class Segmenter {
 
   /// Applies the model's top_connected classes in run() (default), or not (the network alone).
   void setTopConnected(bool apply) { apply_top_connected_ = apply; }
+
+  /// Edge refinement: each class's probability guided-filtered (He et al.'s guided filter) by the
+  /// greyscale image at full resolution, then renormalised. The network's boundaries are as coarse
+  /// as its working width and its stride; the filter moves them onto the image's edges and smooths
+  /// probability blocks that lie inside one smooth region (a patch of sky the network took for
+  /// ground). radius is in working-width pixels (scaled to the image's), eps the filter's
+  /// regularisation (intensities in [0, 1]); radius 0: none. From the model's YAML (edge_refinement).
+  struct EdgeRefinement {
+    int radius = 0;
+    double eps = 1e-3;
+  };
+  void setEdgeRefinement(const EdgeRefinement& refinement) { refinement_ = refinement; }
+  const EdgeRefinement& edgeRefinement() const { return refinement_; }
+  /// The refinement itself: probabilities (CV_32FC1, one per class) filtered in place with guide
+  /// (CV_32FC1 or CV_8UC1, their size), radius_px in the image's pixels, then clamped at 0 and
+  /// renormalised to sum to 1.
+  static void refineEdges(std::vector<cv::Mat>& probabilities, const cv::Mat& guide, int radius_px, double eps);
   const std::vector<std::string>& topConnected() const { return top_connected_; }
 
   /// Pixels whose probability of class_index is at least threshold (0/255), without connected
@@ -68,6 +86,7 @@ class Segmenter {
   int input_width_ = 0;
   std::vector<std::string> top_connected_;  ///< classes that must reach the top row
   bool apply_top_connected_ = true;
+  EdgeRefinement refinement_;
   std::string path_;
 };
 

@@ -133,6 +133,36 @@ TEST(Segmenter, KeepsATopConnectedClassOnlyWhereItReachesTheTopRow) {
   EXPECT_FLOAT_EQ(out.probabilities[1].at<float>(3, 3), 0.6f);
 }
 
+TEST(Segmenter, EdgeRefinementMovesACoarseBoundaryOntoTheImagesEdge) {
+  // A bright sky above row 40 over textured ground; the network's sky ends 4 rows too low (8 on the
+  // left, a step of its stride), and it took a block of the smooth sky for ground.
+  cv::Mat guide(96, 128, CV_32F);
+  cv::randu(guide, 0.1, 0.4);
+  guide.rowRange(0, 40).setTo(0.9);
+  cv::Mat sky = cv::Mat::zeros(guide.size(), CV_32F);
+  sky.rowRange(0, 44).setTo(0.9);
+  sky(cv::Rect(0, 44, 64, 4)).setTo(0.9);
+  sky(cv::Rect(80, 8, 16, 12)).setTo(0.2);  // the block
+  std::vector<cv::Mat> p{1 - sky, sky.clone()};
+  Segmenter::refineEdges(p, guide, 12, 1e-3);
+  const cv::Mat labels = p[1] > p[0];
+  const cv::Mat truth = cv::Mat::zeros(guide.size(), CV_8U);
+  truth.rowRange(0, 40).setTo(255);
+  const int before = cv::countNonZero((sky > 0.5) != truth), after = cv::countNonZero(labels != truth);
+  std::printf("wrong pixels: %d before, %d after the refinement\n", before, after);
+  EXPECT_LT(after, before / 3);
+  EXPECT_GT(p[1].at<float>(14, 88), 0.5f) << "the block in the smooth sky stays ground";
+  EXPECT_LT(p[1].at<float>(46, 20), 0.5f) << "sky stays on the ground";
+  cv::Mat sum = p[0] + p[1];
+  double lo, hi;
+  cv::minMaxLoc(sum, &lo, &hi);
+  EXPECT_NEAR(lo, 1.0, 1e-5);
+  EXPECT_NEAR(hi, 1.0, 1e-5);
+  cv::minMaxLoc(p[1], &lo, &hi);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0 + 1e-5);
+}
+
 TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {
   Segmenter::Output out;
   cv::Mat rock = cv::Mat::zeros(40, 40, CV_32F);
@@ -162,6 +192,12 @@ TEST(Segmenter, RefusesBadModelsNamingTheFile) {
   const auto top = Segmenter::load(dir + "/top.onnx");
   ASSERT_FALSE(top.ok());
   EXPECT_NE(top.error().find("top_connected names 'sky'"), std::string::npos) << top.error();
+  // An edge refinement without a usable radius.
+  fs::copy_file(kModel, dir + "/edge.onnx", fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/edge.yaml") << "classes: [sand, rock, tube]\nstride: [16, 24]\nedge_refinement: {radius: -2}\n";
+  const auto edge = Segmenter::load(dir + "/edge.onnx");
+  ASSERT_FALSE(edge.ok());
+  EXPECT_NE(edge.error().find("edge_refinement"), std::string::npos) << edge.error();
   // Not ONNX at all.
   std::ofstream(dir + "/junk.onnx") << "not a network";
   std::ofstream(dir + "/junk.yaml") << "classes: [a, b]\nstride: [8, 8]\n";

@@ -88,6 +88,13 @@ TEST(ShippedModels, SkyTerrainOnUnseenSyntheticHorizons) {
   Shipped m = load("sky_terrain");
   expectScores(m.seg, folder(kTestData + "/horizons_unseen"), m.meta["test"]["horizons_unseen"]["iou"], 0.02,
                "unseen synthetic horizons");
+  // The edge refinement lifts the network's sky (0.970 to 0.989 on the 60 views of the recorded set).
+  ASSERT_GT(m.seg.edgeRefinement().radius, 0);
+  const Confusion refined = score(m.seg, folder(kTestData + "/horizons_unseen"));
+  m.seg.setEdgeRefinement({});
+  const Confusion coarse = score(m.seg, folder(kTestData + "/horizons_unseen"));
+  std::printf("unseen synthetic horizons: IoU sky %.4f edge-refined, %.4f without\n", refined.iou(1), coarse.iou(1));
+  EXPECT_GT(refined.iou(1), coarse.iou(1) + 0.005);
 }
 
 TEST(ShippedModels, SkyTerrainOnTheRealMarsScapesPanorama) {
@@ -95,8 +102,10 @@ TEST(ShippedModels, SkyTerrainOnTheRealMarsScapesPanorama) {
   if (!fs::exists(data)) GTEST_SKIP() << data << " is absent: the real-image check is skipped";
   Shipped m = load("sky_terrain");
   expectScores(m.seg, folder(data), m.meta["test"]["marsscapes_137_1"]["iou"], 0.01, "MarsScapes 137_1");
-  // Keeping only the sky that reaches the top row drops ground taken for sky, never real sky.
+  // Keeping only the sky that reaches the top row drops ground taken for sky, never real sky (the
+  // network's; the edge refinement removes much of that ground itself).
   ASSERT_EQ(m.seg.topConnected(), (std::vector<std::string>{"sky"}));
+  m.seg.setEdgeRefinement({});
   const Confusion kept = score(m.seg, folder(data));
   m.seg.setTopConnected(false);
   const Confusion raw = score(m.seg, folder(data));
