@@ -45,6 +45,7 @@ class Segmenter {
 
   /// Applies the model's top_connected classes in run() (default), or not (the network alone).
   void setTopConnected(bool apply) { apply_top_connected_ = apply; }
+  const std::vector<std::string>& topConnected() const { return top_connected_; }
 
   /// Edge refinement: each class's probability guided-filtered (He et al.'s guided filter) by the
   /// greyscale image at full resolution, then renormalised. The network's boundaries are as coarse
@@ -62,7 +63,6 @@ class Segmenter {
   /// (CV_32FC1 or CV_8UC1, their size), radius_px in the image's pixels, then clamped at 0 and
   /// renormalised to sum to 1.
   static void refineEdges(std::vector<cv::Mat>& probabilities, const cv::Mat& guide, int radius_px, double eps);
-  const std::vector<std::string>& topConnected() const { return top_connected_; }
 
   /// Pixels whose probability of class_index is at least threshold (0/255), without connected
   /// blobs smaller than min_blob_px.
