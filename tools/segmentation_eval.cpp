@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   seg::Segmenter::EdgeRefinement refinement = raw ? seg::Segmenter::EdgeRefinement{} : segmenter->edgeRefinement();
   if (cli.given("edge-radius")) refinement.radius = edge_radius;
   if (cli.given("edge-eps")) refinement.eps = edge_eps;
-  if (refinement.radius < 0 || !(refinement.eps > 0)) return fail("need --edge-radius >= 0 and --edge-eps > 0", 2);
+  if (!refinement.usable()) return fail("need --edge-radius >= 0 and --edge-eps > 0", 2);
   segmenter.value().setEdgeRefinement(refinement);
   auto listed = seg::labelledFolder(data, folds, fold);
   if (!listed) return fail(listed.error(), 2);

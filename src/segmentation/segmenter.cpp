@@ -29,7 +29,7 @@ Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
     if (const YAML::Node r = meta["edge_refinement"]) {
       s.refinement_.radius = r["radius"].as<int>();
       if (r["eps"]) s.refinement_.eps = r["eps"].as<double>();
-      if (s.refinement_.radius < 0 || !(s.refinement_.eps > 0))
+      if (!s.refinement_.usable())
         return R::failure(meta_path + ": edge_refinement needs radius >= 0 (0: none) and eps > 0");
     }
   } catch (const YAML::Exception& e) {
@@ -131,8 +131,10 @@ void Segmenter::refineEdges(std::vector<cv::Mat>& probabilities, const cv::Mat& 
   cv::Mat& last = probabilities.back();
   last.setTo(1);
   for (std::size_t c = 0; c + 1 < probabilities.size(); ++c) {
-    filter->filter(probabilities[c].clone(), probabilities[c]);
-    last -= probabilities[c];
+    cv::Mat filtered;  // its own buffer: OpenCV does not document filtering in place
+    filter->filter(probabilities[c], filtered);
+    probabilities[c] = filtered;
+    last -= filtered;
   }
   // The local linear model can overshoot [0, 1]: clamp at 0 and renormalise.
   cv::Mat sum = cv::Mat::zeros(last.size(), CV_32F);

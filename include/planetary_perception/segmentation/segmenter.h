@@ -56,6 +56,7 @@ class Segmenter {
   struct EdgeRefinement {
     int radius = 0;
     double eps = 1e-3;
+    bool usable() const { return radius >= 0 && eps > 0; }
   };
   void setEdgeRefinement(const EdgeRefinement& refinement) { refinement_ = refinement; }
   const EdgeRefinement& edgeRefinement() const { return refinement_; }
