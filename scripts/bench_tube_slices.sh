@@ -1,6 +1,6 @@
 #!/bin/bash
 # The tube-localization slices of the README: renders the world's capture grids they need (once,
-# about 4 minutes on 2 cores) and runs tube_localization_eval on each slice, with the guided
+# about 6 minutes on 2 cores) and runs tube_localization_eval on each slice, with the guided
 # passes and light channel (the default) and with the paper's method alone (--paper). One CSV per
 # run in --out.
 set -euo pipefail
@@ -38,6 +38,12 @@ render "${grid}_al" --densities dense --distances 1 --heights 1.6 --rigs grassho
 # 2 m from the tube at half and at full resolution (the paper's success range at 2 m).
 render "${grid}_2m" --distances 2 --heights 1.6 --lights all --rigs grasshopper
 render "${grid}_2m_full" --distances 2 --heights 1.6 --lights all --rigs grasshopper --scale 1.0
+# The distance, height, rig and lighting slices again at full resolution, as the paper's images.
+render "${grid}_a_full" --densities dense --angles 60,90,120 --lights all --scale 1.0 --no-depth
+render "${grid}_l_full" --densities dense --angles 60,90,120 --distances 1 --heights 1.6 --rigs grasshopper \
+  --scale 1.0 --no-depth
+render "${grid}_l7_full" --seed 7 --densities dense --angles 60,90,120 --distances 1 --heights 1.6 \
+  --rigs grasshopper --scale 1.0 --no-depth
 render "${grid}_c" --densities dense --angles 60,90,120 --conditions clean,tube_half_buried,tube_buried,dusty \
   --distances 1 --heights 1.6 --lights all --rigs grasshopper
 
@@ -59,6 +65,11 @@ for mode in guided paper; do
   run distances --data "${grid}_a" --angles 60,90,120 --vary distance
   run heights --data "${grid}_a" --angles 60,90,120 --vary height
   run rigs --data "${grid}_a" --angles 60,90,120 --vary rig
+  run lights_full_res --data "${grid}_l_full" --vary light
+  run lights_seed7_full_res --data "${grid}_l7_full" --vary light
+  for v in distance height rig; do
+    run "${v}s_full_res" --data "${grid}_a_full" --vary "$v"
+  done
   for d in dense sparse; do
     run "${d}_2m" --data "${grid}_2m" --densities "$d" --vary angle
     run "${d}_2m_full_res" --data "${grid}_2m_full" --densities "$d" --vary angle
