@@ -10,8 +10,10 @@ namespace planetary_perception {
 /// SIFT on a 1224x1024 image allocates and frees a few hundred MB of scale space (its first octave
 /// is 2448x2048 floats, 20 MB per layer). glibc's defaults give that back after every image and
 /// fault it in again for the next: in tube_localization_bench, 2 million page faults and about a
-/// third of a localization's time. This fixes the mmap threshold at 32 MB (glibc's largest, so
-/// that each layer comes from the heap) and trims the heap only above `trim_threshold_bytes`.
+/// third of a localization's time. This serves every block from the heap, none by mmap (at
+/// 2448x2048 a layer is 80 MB, above glibc's largest mmap threshold of 32 MB: mapped and unmapped
+/// again for every image, it doubled the time of a full-resolution evaluation), and trims the heap
+/// only above `trim_threshold_bytes`.
 /// The cost: the process keeps its peak heap. Call it once, at the start of main(); it only
 /// changes glibc's malloc (elsewhere it does nothing) and returns whether it did.
 bool keepFreedMemory(std::size_t trim_threshold_bytes = std::size_t{1} << 30);

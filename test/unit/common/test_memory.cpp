@@ -16,9 +16,10 @@
 
 namespace {
 
-/// Minor page faults of the last of three rounds that allocate, fill and free ten 20 MB blocks
-/// (the layers of SIFT's first octave at 1224x1024), measured in a child; -1 when it failed.
-long faultsOfTheThirdRound(bool keep) {
+/// Minor page faults of the last of three rounds that allocate, fill and free `count` blocks of
+/// `mb` MB (the layers of SIFT's first octave: 20 MB at 1224x1024, 80 MB at 2448x2048), measured
+/// in a child; -1 when it failed.
+long faultsOfTheThirdRound(bool keep, int mb, int count) {
   int fd[2];
   if (pipe(fd) != 0) return -1;
   const pid_t pid = fork();
@@ -30,10 +31,11 @@ long faultsOfTheThirdRound(bool keep) {
       rusage before{}, after{};
       getrusage(RUSAGE_SELF, &before);
       std::vector<char*> blocks;
-      for (int k = 0; k < 10; ++k) {
-        char* p = static_cast<char*>(std::malloc(20 << 20));
+      for (int k = 0; k < count; ++k) {
+        const std::size_t bytes = static_cast<std::size_t>(mb) << 20;
+        char* p = static_cast<char*>(std::malloc(bytes));
         if (!p) _exit(3);
-        std::memset(p, k + 1, 20 << 20);
+        std::memset(p, k + 1, bytes);
         asm volatile("" : : "r"(p) : "memory");  // the fill is used: keep it
         blocks.push_back(p);
       }
@@ -59,8 +61,18 @@ TEST(Memory, FreedBlocksAreReusedWithoutFaultingThemInAgain) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "the address sanitizer has its own allocator";
 #endif
-  const long by_default = faultsOfTheThirdRound(false), kept = faultsOfTheThirdRound(true);
+  const long by_default = faultsOfTheThirdRound(false, 20, 10), kept = faultsOfTheThirdRound(true, 20, 10);
   std::printf("page faults of a round of 200 MB: %ld with glibc's defaults, %ld kept\n", by_default, kept);
   ASSERT_GE(kept, 0) << "the child failed";
   EXPECT_LT(kept, 1000);  // 51,200 pages are filled each round
+}
+
+TEST(Memory, BlocksLargerThanTheMmapThresholdAreReusedToo) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the address sanitizer has its own allocator";
+#endif
+  const long by_default = faultsOfTheThirdRound(false, 80, 4), kept = faultsOfTheThirdRound(true, 80, 4);
+  std::printf("page faults of a round of 4 x 80 MB: %ld with glibc's defaults, %ld kept\n", by_default, kept);
+  ASSERT_GE(kept, 0) << "the child failed";
+  EXPECT_LT(kept, 1000);  // 81,920 pages are filled each round
 }
