@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -57,22 +58,17 @@ long faultsOfTheThirdRound(bool keep, int mb, int count) {
 
 }  // namespace
 
+// 10 x 20 MB: SIFT's first-octave layers at 1224x1024, under glibc's mmap threshold; 4 x 80 MB: at
+// 2448x2048, above the largest threshold glibc takes. Each round fills 51,200 and 81,920 pages.
 TEST(Memory, FreedBlocksAreReusedWithoutFaultingThemInAgain) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "the address sanitizer has its own allocator";
 #endif
-  const long by_default = faultsOfTheThirdRound(false, 20, 10), kept = faultsOfTheThirdRound(true, 20, 10);
-  std::printf("page faults of a round of 200 MB: %ld with glibc's defaults, %ld kept\n", by_default, kept);
-  ASSERT_GE(kept, 0) << "the child failed";
-  EXPECT_LT(kept, 1000);  // 51,200 pages are filled each round
-}
-
-TEST(Memory, BlocksLargerThanTheMmapThresholdAreReusedToo) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "the address sanitizer has its own allocator";
-#endif
-  const long by_default = faultsOfTheThirdRound(false, 80, 4), kept = faultsOfTheThirdRound(true, 80, 4);
-  std::printf("page faults of a round of 4 x 80 MB: %ld with glibc's defaults, %ld kept\n", by_default, kept);
-  ASSERT_GE(kept, 0) << "the child failed";
-  EXPECT_LT(kept, 1000);  // 81,920 pages are filled each round
+  for (const auto& [mb, count] : {std::pair{20, 10}, std::pair{80, 4}}) {
+    const long by_default = faultsOfTheThirdRound(false, mb, count), kept = faultsOfTheThirdRound(true, mb, count);
+    std::printf("page faults of a round of %d x %d MB: %ld with glibc's defaults, %ld kept\n", count, mb, by_default,
+                kept);
+    ASSERT_GE(kept, 0) << "the child failed";
+    EXPECT_LT(kept, 1000) << count << " x " << mb << " MB";
+  }
 }
