@@ -542,7 +542,7 @@ if(CATKIN_ENABLE_TESTING)
   set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
   add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
     COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube --arch table1
-      --data ${PP_TEST_DEPOT} --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
+      --data ${PP_TEST_DEPOT} --balance-sources --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
       --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
     DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
       ${PP_SOURCE_DIR}/scripts/segmentation_models.py

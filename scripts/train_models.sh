@@ -31,8 +31,9 @@ mkdir -p "$work" "$models"
   --views 60 --scenes 2 --seed 41 --quiet
 
 train=(/usr/bin/python3 "$here/train_segmentation.py" --threads 1)
-"${train[@]}" --task rock_sand_tube --data "$work/depot_train" --data "$shared/ai4mars_msl_train150" \
-  --test "$work/depot_unseen" --epochs 40 --patience 10 --out "$models/rock_sand_tube.onnx" \
+"${train[@]}" --task rock_sand_tube --arch unet --width 0.1875 --crop 256x256 --lr 1e-3 --repeat-real 4 \
+  --balance-sources --data "$work/depot_train" --data "$shared/ai4mars_msl_train150" --test "$work/depot_unseen" \
+  --epochs 36 --patience 10 --out "$models/rock_sand_tube.onnx" \
   > "$work/rock_sand_tube.log" 2>&1 &
 "${train[@]}" --task sky_terrain --data "$work/horizons_train" --test "$work/horizons_unseen" \
   --test "$shared/marsscapes_137_1" --input-width 306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 \

@@ -224,6 +224,15 @@ def mean_iou(cm):
     return float(np.mean([s["iou"] for s in scores(cm)]))
 
 
+def mean_over(cms, balance, measure):
+    """measure of the pooled matrix, or (balance) the mean of each source's, over the classes that
+    source has (AI4Mars has no tube), so that a few real images count as much as many renders."""
+    if not balance:
+        return float(np.mean([s[measure] for s in scores(cms["all"])]))
+    return float(np.mean([np.mean([s[measure] for k, s in enumerate(scores(cm)) if cm[k].sum() > 0])
+                          for kind, cm in cms.items() if kind != "all"]))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", choices=sorted(TASKS), required=True)
@@ -235,6 +244,9 @@ def main():
                         "fold, never trained on (repeatable; e.g. real images too few to train on)")
     p.add_argument("--test", action="append", default=[], help="labelled folder scored after training only (repeatable)")
     p.add_argument("--repeat-real", type=int, default=2, help="times each real (AI4Mars, MarsScapes) image is seen per epoch")
+    p.add_argument("--balance-sources", action="store_true",
+                   help="choose the epoch and the prior exponents on the mean over data sources (synthetic, real) of "
+                        "their scores, not on the pooled held-out fold")
     p.add_argument("--input-width", type=int, default=612,
                    help="working width: every image is resized to it (keeping its aspect), here and in C++")
     p.add_argument("--crop", default="240x256", help="training crop WxH (multiples of the network stride)")
@@ -345,7 +357,7 @@ def main():
         # The epoch is chosen on the network's own labels; top_connected is scored after training.
         cms, val_loss = evaluate(model, val, classes, loss_fn)
         per_class = scores(cms["all"])
-        accuracy = float(np.mean([s["accuracy"] for s in per_class]))
+        accuracy = mean_over(cms, a.balance_sources, "accuracy")
         # The best epoch: the mean of the held-out fold's accuracy and each --val folder's.
         extra = {name: evaluate(model, items, classes, loss_fn)[0]["all"] for name, items in extra_val.items()}
         criterion = float(np.mean([accuracy] + [np.mean([s["accuracy"] for s in scores(cm)]) for cm in extra.values()]))
@@ -382,7 +394,7 @@ def main():
             cm = confusion(predict(logits + offsets, classes, top).ravel(), labels.ravel(), n)
             cms["all"] += cm
             cms[kind] = cms.get(kind, np.zeros((n, n), np.int64)) + cm
-        return mean_iou(cms["all"]), cms
+        return mean_over(cms, a.balance_sources, "iou"), cms
 
     exponents = np.zeros(len(classes))
     for _ in range(2):
