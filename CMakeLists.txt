@@ -170,6 +170,7 @@ add_library(${PROJECT_NAME}_toolpoint_servoing
   src/toolpoint_servoing/seqslam.cpp
   src/toolpoint_servoing/servo.cpp
   src/toolpoint_servoing/servo_geometry.cpp
+  src/toolpoint_servoing/view_chain.cpp
 )
 target_link_libraries(${PROJECT_NAME}_toolpoint_servoing PUBLIC ${PROJECT_NAME}_common ${OpenCV_LIBRARIES}
   Threads::Threads PRIVATE ${FFTW3F_LIBRARY})
@@ -344,6 +345,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_toolpoint_servoing
     test/unit/toolpoint_servoing/test_registration.cpp
     test/unit/toolpoint_servoing/test_servo.cpp
+    test/unit/toolpoint_servoing/test_view_chain.cpp
   )
   target_link_libraries(test_toolpoint_servoing ${PROJECT_NAME}_toolpoint_servoing ${PROJECT_NAME}_world gtest_main)
   target_compile_definitions(test_toolpoint_servoing PRIVATE PP_SHARED_DATA_DIR="${PP_SOURCE_DIR}/../shared/data")

@@ -62,6 +62,15 @@ registration:                    # toolpoint image (query) onto the context imag
     min_inliers: 6
     scale_about_hypothesis: true   # with scale_steps: |s - 1| judged against the scale hypothesis, not the prior's scale
                                    # (false, the library's: against the prior's, the paper's)
+view_chain:                      # each view also registered onto the previous accepted one (same camera, same light), composed
+                                 # with that one's registration onto the context: the direct registration's prior, and what
+                                 # replaces it when it fails or disagrees by more than the following
+  enabled: false                 # false: the paper (every registration the direct one); the changed-light config turns it on
+  max_scale_disagreement: 0.05   # |s_direct / s_chained - 1|
+  max_rotation_disagreement_deg: 3.0
+  max_translation_disagreement_px: 30.0  # of the view's centre [px of the toolpoint image]
+  registration: {}               # of a view onto the previous one: keys as registration's, over its defaults above (not the
+                                 # changed-light config's, whose broad normalisation is for another light)
 servo:
   gains:                         # Table 5
     scale: {kp: 0.05, ki: 0.0, kd: 0.0}            # [m per unit of scale error]

@@ -8,6 +8,9 @@ registration:
   seqslam:
     patch_norm_size: 241         # normalise over most of the 400 px image, not 11 px: another sun turns the fine relief
     patch_size: 81               # shading, the large albedo patches stay; larger patches see more of them (trials below)
+view_chain:
+  enabled: true                  # each view also onto the previous one, same light: the direct registration, with few inliers under
+                                 # another sun, is replaced when it fails or disagrees (trials: 16 and 20 of 20, 13 and 15 without)
 servo:
   open_loop: true                # every move from the registration and the field of view, no PID
   stop:

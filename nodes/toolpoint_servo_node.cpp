@@ -34,6 +34,7 @@
 #include "planetary_perception/ros/tf_lookup.h"
 #include "planetary_perception/toolpoint_servoing/servo_geometry.h"
 #include "planetary_perception/toolpoint_servoing/toolpoint_servo_config.h"
+#include "planetary_perception/toolpoint_servoing/view_chain.h"
 
 namespace pp = planetary_perception;
 namespace tp = planetary_perception::toolpoint;
@@ -109,6 +110,8 @@ class ToolpointServoNode {
     std::string why;
     registrar_ = tp::makeRegistrar(cfg_.registration, &why);
     if (!registrar_) throw pp::ConfigError("parameter '" + pnh.resolveName("registration") + "': " + why);
+    chain_ = tp::ViewChain::make(cfg_.view_chain, &why);
+    if (!chain_) throw pp::ConfigError("parameter '" + pnh.resolveName("view_chain") + "': " + why);
     image_sub_ = it_.subscribe("toolpoint_camera/image_raw", 2, &ToolpointServoNode::onImage, this);
     info_sub_ =
         nh.subscribe(image_transport::getCameraInfoTopic(image_sub_.getTopic()), 2, &ToolpointServoNode::onInfo, this);
@@ -277,6 +280,7 @@ class ToolpointServoNode {
       if (goal->max_iterations > 0) options.max_iterations = static_cast<int>(goal->max_iterations);
       tp::ServoController controller(options);
       if (const auto started = controller.start(run->target); !started) return finish(false, started.error());
+      chain_->reset();
 
       ros::Time settled = ros::Time::now();
       for (int iteration = 1;; ++iteration) {
@@ -291,27 +295,36 @@ class ToolpointServoNode {
         auto image = glue::toMono8OrBgr8(*image_msg);
         if (!image) return stop("toolpoint image on " + image_sub_.getTopic() + ": " + image.error());
         const tp::RegistrationPrior prior = controller.nextPrior();
-        // A prior that knows where the view is lets the registrar crop the context itself, each scale
-        // and rotation hypothesis its own crop (as toolpoint_servo_trials registers); else the node
-        // crops to the region and the predicted view.
-        tp::PixelRect crop{0, 0, run->context.cols, run->context.rows};
-        tp::PixelRect overlay_crop = crop;
-        if (prior.translation_known && cfg_.registration.reference_crop_factor > 0) {
-          const cv::Rect searched =
-              tp::registrationCrop(prior, image->size(), run->context.size(), cfg_.registration.reference_crop_factor);
-          // (empty when the view is predicted off the image: the registration then fails saying so)
-          overlay_crop = {searched.x, searched.y, searched.width, searched.height};
-        } else {
-          const auto cropped = tp::referenceCrop(run->roi, prior.query_to_reference, run->tool_camera->width(),
-                                                 run->tool_camera->height(), cfg_.reference_margin, run->context.cols,
-                                                 run->context.rows);
-          if (!cropped) return stop(cropped.error());
-          overlay_crop = crop = *cropped;
-        }
-        const cv::Rect rect(crop.x, crop.y, crop.width, crop.height);
+        tp::PixelRect overlay_crop{0, 0, run->context.cols, run->context.rows};
+        std::string crop_error;
         const auto registration_start = std::chrono::steady_clock::now();
-        const tp::Registration registration = tp::toFullReference(
-            registrar_->registerImages(*image, run->context(rect), tp::toCropPrior(prior, crop)), crop);
+        // The direct registration onto the context, under the prior the view chain gives it.
+        const tp::Registration registration = chain_->registerView(*image, prior, [&](const tp::RegistrationPrior& p) {
+          // A prior that knows where the view is lets the registrar crop the context itself, each scale
+          // and rotation hypothesis its own crop (as toolpoint_servo_trials registers); else the node
+          // crops to the region and the predicted view.
+          tp::PixelRect crop{0, 0, run->context.cols, run->context.rows};
+          overlay_crop = crop;
+          if (p.translation_known && cfg_.registration.reference_crop_factor > 0) {
+            const cv::Rect searched =
+                tp::registrationCrop(p, image->size(), run->context.size(), cfg_.registration.reference_crop_factor);
+            // (empty when the view is predicted off the image: the registration then fails saying so)
+            overlay_crop = {searched.x, searched.y, searched.width, searched.height};
+          } else {
+            const auto cropped =
+                tp::referenceCrop(run->roi, p.query_to_reference, run->tool_camera->width(), run->tool_camera->height(),
+                                  cfg_.reference_margin, run->context.cols, run->context.rows);
+            if (!cropped) {
+              crop_error = cropped.error();
+              return tp::Registration{};  // kBadInput
+            }
+            overlay_crop = crop = *cropped;
+          }
+          const cv::Rect rect(crop.x, crop.y, crop.width, crop.height);
+          return tp::toFullReference(registrar_->registerImages(*image, run->context(rect), tp::toCropPrior(p, crop)),
+                                     crop);
+        });
+        if (!crop_error.empty()) return stop(crop_error);
         activity_.processed(
             std::chrono::duration<double>(std::chrono::steady_clock::now() - registration_start).count(),
             registration.ok());
@@ -497,6 +510,7 @@ class ToolpointServoNode {
 
   tp::ToolpointServoConfig cfg_;
   std::unique_ptr<tp::Registrar> registrar_;  // used by the action's thread only
+  std::unique_ptr<tp::ViewChain> chain_;      // likewise
   image_transport::ImageTransport it_;
   image_transport::Subscriber image_sub_;
   ros::Subscriber info_sub_;

@@ -50,6 +50,7 @@ struct Settings {
   /// where the toolpoint camera's principal ray meets the surface, from the arm's kinematics and the
   /// (erroneous) context distance estimate (servo_geometry.h's viewGeometry, the node's function).
   bool first_translation_known = false;
+  tp::ViewChainOptions view_chain;  ///< as the node's config (view_chain)
   bool verbose = false;
   std::string views_dir;  ///< non-empty: each trial's context image and registered views are written here
 };
@@ -186,6 +187,12 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
     trial.reason = "registration options: " + error;
     return trial;
   }
+  const auto chain = tp::ViewChain::make(st.view_chain, &error);
+  if (!chain) {
+    trial.state = tp::ServoState::kFailed;
+    trial.reason = "view_chain options: " + error;
+    return trial;
+  }
   tp::ServoController controller(st.servo);
   if (const pp::Status s = controller.start(target); !s.ok()) {
     trial.state = tp::ServoState::kFailed;
@@ -206,8 +213,9 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
       if (controller.iterations() == 0) cv::imwrite(stem + "_context.png", context);
       cv::imwrite(stem + "_view" + std::to_string(controller.iterations() + 1) + ".png", view);
     }
-    const tp::Registration reg =
-        (prior.translation_known ? registrar : first_registrar)->registerImages(view, context, prior);
+    const tp::Registration reg = chain->registerView(view, prior, [&](const tp::RegistrationPrior& p) {
+      return (p.translation_known ? registrar : first_registrar)->registerImages(view, context, p);
+    });
     trial.registration_s += seconds(t0);
     const tp::ServoStep step = controller.update(reg);
     if (st.verbose) {
@@ -215,10 +223,11 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
       const double truth = trueToolToContext(arm).scale;
       std::fprintf(stderr,
                    "  trial %d it %d [%s %s, %d/%d inliers, %.2f s; scale / truth: prior %.3f, registered %.3f; "
-                   "distance %.3f m] %s\n",
+                   "distance %.3f m] %s%s\n",
                    index, controller.iterations(), method_name.c_str(), tp::toString(reg.status), reg.inliers,
                    reg.correspondences, reg.seconds, prior.query_to_reference.scale / truth,
-                   reg.query_to_reference.scale / truth, step.distance_m, step.reason.c_str());
+                   reg.query_to_reference.scale / truth, step.distance_m, step.reason.c_str(),
+                   reg.ok() && !reg.message.empty() ? (" (" + reg.message + ")").c_str() : "");
     }
     if (!arm.move(step.delta)) controller.halt("the move would leave the arm's workspace");
   }
@@ -258,6 +267,7 @@ int main(int argc, char** argv) {
   // defaults), or --config's file over them (as toolpoint_servo.launch loads a config), then the
   // options given here.
   tp::RegistrationOptions registration = tp::ToolpointServoConfig{}.registration;
+  tp::ViewChainOptions view_chain = tp::ToolpointServoConfig{}.view_chain;
   std::string config_file;
   double crop_factor = registration.reference_crop_factor;
   int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
@@ -326,6 +336,10 @@ int main(int argc, char** argv) {
   cli.flag("no-context-distance", no_context_distance,
            "distances from the toolpoint's estimate and the commanded moves only, not from the context camera's "
            "estimate and each registration's scale");
+  std::string chain_mode = "config";
+  cli.option("view-chain", chain_mode,
+             "config (the config's view_chain.enabled), on or off: each view also registered onto the previous "
+             "accepted one, the direct registration replaced when it fails or disagrees (the node's view_chain)");
   cli.flag("verbose", verbose,
            "print every servo step on stderr, with the prior's and the registration's scale over the true one");
   bool save_views = false;
@@ -360,7 +374,9 @@ int main(int argc, char** argv) {
   try {
     if (!config_file.empty()) {
       pp::ConfigReader root = pp::ConfigReader::fromFile(config_file);
-      registration = tp::ToolpointServoConfig::fromConfig(root).registration;
+      const tp::ToolpointServoConfig config = tp::ToolpointServoConfig::fromConfig(root);
+      registration = config.registration;
+      view_chain = config.view_chain;
     }
   } catch (const pp::ConfigError& e) {
     return cli.fail(e.what(), 2);
@@ -381,6 +397,10 @@ int main(int argc, char** argv) {
   if (cli.given("scale-criterion")) st.registration.criteria.scale_about_hypothesis = scale_criterion == "hypothesis";
   if (cli.given("representation")) st.registration.seqslam.representation = representation;
   if (cli.given("contrast-invariant")) st.registration.seqslam.contrast_invariant = contrast_invariant;
+  if (chain_mode != "config" && chain_mode != "on" && chain_mode != "off")
+    return cli.fail("--view-chain must be config, on or off", 2);
+  st.view_chain = view_chain;
+  if (chain_mode != "config") st.view_chain.enabled = chain_mode == "on";
   st.first_max_dimension_px = first_max_dimension;
   if (first_prior != "scale-rotation" && first_prior != "tf")
     return cli.fail("--first-prior must be scale-rotation or tf", 2);
@@ -399,12 +419,13 @@ int main(int argc, char** argv) {
 
   std::printf(
       "toolpoint servo trials: %d, %s light, %s toolpoint camera, %s, %s control, %dx%d, criteria %.0f %% / "
-      "%.0f deg / %.0f px; first prior %s, crop factor %.2f, scale steps %d (%s, judged against the %s)\n",
+      "%.0f deg / %.0f px; first prior %s, crop factor %.2f, scale steps %d (%s, judged against the %s); view chain "
+      "%s\n",
       trials, light.c_str(), modality.c_str(), st.registration.method.c_str(), st.servo.open_loop ? "open-loop" : "PID",
       width, height, 100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px,
       first_prior.c_str(), st.registration.reference_crop_factor, st.registration.scale_steps,
       st.registration.scale_search_on_failure ? "on-failure" : "always",
-      st.registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior");
+      st.registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior", st.view_chain.enabled ? "on" : "off");
   std::vector<Trial> results(static_cast<std::size_t>(trials));
   std::atomic<int> next{0}, done{0};
   std::mutex print_mutex;

@@ -207,6 +207,13 @@ TEST(ShippedConfigs, ToolpointServoFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(registration.criteria.max_rotation_deg);
   PP_EXPECT_DEFAULT(registration.criteria.max_translation_px);
   PP_EXPECT_DEFAULT(registration.criteria.min_inliers);
+  PP_EXPECT_DEFAULT(view_chain.enabled);
+  PP_EXPECT_DEFAULT(view_chain.max_scale_disagreement);
+  PP_EXPECT_DEFAULT(view_chain.max_rotation_disagreement_deg);
+  PP_EXPECT_DEFAULT(view_chain.max_translation_disagreement_px);
+  PP_EXPECT_DEFAULT(view_chain.registration.reference_crop_factor);
+  PP_EXPECT_DEFAULT(view_chain.registration.scale_steps);
+  PP_EXPECT_DEFAULT(view_chain.registration.seqslam.patch_norm_size);
   for (const auto& [name, f, g] : {std::tuple{"scale", file.servo.scale, d.servo.scale},
                                    std::tuple{"rotation", file.servo.rotation, d.servo.rotation},
                                    std::tuple{"translation", file.servo.translation, d.servo.translation}}) {

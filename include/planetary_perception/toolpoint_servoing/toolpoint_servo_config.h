@@ -10,6 +10,7 @@
 #include "planetary_perception/common/frames.h"
 #include "planetary_perception/toolpoint_servoing/registration.h"
 #include "planetary_perception/toolpoint_servoing/servo.h"
+#include "planetary_perception/toolpoint_servoing/view_chain.h"
 
 namespace planetary_perception::toolpoint {
 
@@ -36,6 +37,9 @@ struct ToolpointServoConfig {
   double image_timeout_s = 10.0;       ///< wait for a toolpoint image newer than the settle time
   bool publish_overlay = true;
   RegistrationOptions registration = defaultRegistration();
+  /// Each view also registered onto the previous one (view_chain.h); its registration of a view onto
+  /// the previous one: the defaults below, the paper's Table 3 (same camera, same light).
+  ViewChainOptions view_chain = defaultViewChain();
   ServoOptions servo;
 
   static ToolpointServoConfig fromConfig(ConfigReader& r) {
@@ -58,6 +62,13 @@ struct ToolpointServoConfig {
     r.read("publish_overlay", c.publish_overlay);
     readRegistration(r.child("registration"), c.registration);
     if (const std::string why = c.registration.problem(); !why.empty()) r.fail("registration", why);
+    ConfigReader v = r.child("view_chain");
+    v.read("enabled", c.view_chain.enabled);
+    v.read("max_scale_disagreement", c.view_chain.max_scale_disagreement, positive<double>());
+    v.read("max_rotation_disagreement_deg", c.view_chain.max_rotation_disagreement_deg, positive<double>());
+    v.read("max_translation_disagreement_px", c.view_chain.max_translation_disagreement_px, positive<double>());
+    readRegistration(v.child("registration"), c.view_chain.registration);
+    if (const std::string why = c.view_chain.problem(); !why.empty()) r.fail("view_chain", why);
     readServo(r.child("servo"), c.servo);
     if (const std::string why = c.servo.problem(); !why.empty()) r.fail("servo", why);
     return c;
@@ -75,6 +86,12 @@ struct ToolpointServoConfig {
     o.scale_steps = 3;
     o.scale_search_on_failure = true;
     o.criteria.scale_about_hypothesis = true;
+    return o;
+  }
+
+  static ViewChainOptions defaultViewChain() {
+    ViewChainOptions o;
+    o.registration = defaultRegistration();
     return o;
   }
 
