@@ -10,7 +10,7 @@ uint8 NO_CONSENSUS = 2                      # MSAC found no model with enough in
 uint8 CRITERIA_FAILED = 3                   # transform found but outside the match criteria
 uint8 BAD_INPUT = 4                         # unusable images, or no registration made
 uint8 status
-string message                              # why, when status is not SUCCESS
+string message                              # why, when status is not SUCCESS; on success, how when not directly (the view chain)
 
 string method                               # seqslam, sift, orb, akaze
 float64 scale                               # s, unitless: reference pixels per query pixel

@@ -149,7 +149,7 @@ const char* toString(RegistrationStatus status);
 
 struct Registration {
   RegistrationStatus status = RegistrationStatus::kBadInput;
-  std::string message;  ///< why, when not kSuccess
+  std::string message;  ///< why, when not kSuccess; on success, how if not directly (view_chain.h)
   std::string method;
   Similarity query_to_reference;  ///< full-resolution pixels
   Similarity residual;            ///< prior^-1 o estimate: what the match criteria judge (scale ~1, rotation ~0)
