@@ -220,10 +220,6 @@ def evaluate(model, val, classes, loss_fn, top_connected=(), prior=None):
     return cms, loss / max(len(val), 1)
 
 
-def mean_iou(cm):
-    return float(np.mean([s["iou"] for s in scores(cm)]))
-
-
 def mean_over(cms, balance, measure):
     """measure of the pooled matrix, or (balance) the mean of each source's, over the classes that
     source has (AI4Mars has no tube), so that a few real images count as much as many renders."""
