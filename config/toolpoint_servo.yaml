@@ -45,7 +45,7 @@ registration:                    # toolpoint image (query) onto the context imag
     contrast_invariant: false    # ssd: also match contrast-reversed trajectories (visible against x-ray / infrared)
     representation: intensity    # intensity (the paper) | gradient (smoothed gradient magnitude: edges survive a modality change)
                                  # | mind (8 channels of local self-similarity: structure, not brightness)
-    search_radius_px: 0          # 0: search the whole reference; > 0: within this of the prior's prediction (after the first)
+    search_radius_px: 0          # 0: search the whole reference; > 0: within this of the prior's prediction (prior translation known)
     threads: 1                   # 0 = all cores
   features:                      # sift, orb, akaze
     max_features: 2000
@@ -91,3 +91,10 @@ servo:
   max_scale_jump: 0.5            # implausible: |s - 1| above this after a move
   max_iterations: 100            # registrations per goal (a goal's max_iterations replaces it)
   max_failed_registrations: 1    # consecutive failed registrations that abort (1: the first)
+  distance_from_motion:          # the distance measured by the arm's moves: after a move t_z along the axis the view maps onto
+                                 # the previous one (view_chain's registration) with scale d_new / d_old, so d_old = t_z / (1 - scale)
+    enabled: false               # false: the paper (the distance estimates); the changed-light config turns it on (needs view_chain)
+    probe_m: 0.0                 # > 0: the first move backs off this far along the axis to measure (the first view's registration unused) [m]
+    min_scale_change: 0.1        # a move that changes the scale less measures nothing
+    max_scale_disagreement: 0.1  # a registration whose scale is further off the measured one is made again under it, then refused;
+                                 # a nearer one is followed with the measured scale

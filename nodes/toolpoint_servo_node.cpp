@@ -328,7 +328,8 @@ class ToolpointServoNode {
         activity_.processed(
             std::chrono::duration<double>(std::chrono::steady_clock::now() - registration_start).count(),
             registration.ok());
-        const tp::ServoStep step = controller.update(registration);
+        const auto link = chain_->lastLink();
+        const tp::ServoStep step = controller.update(registration, link ? std::optional(link->scale) : std::nullopt);
 
         std_msgs::Header header = image_msg->header;
         if (header.frame_id.empty()) header.frame_id = run->tool_frame;
@@ -375,7 +376,17 @@ class ToolpointServoNode {
           server_.publishFeedback(feedback);
           return stop("no convergence in " + std::to_string(iteration) + " registrations (max_iterations)");
         }
-        if (!registration.ok()) {  // tolerated (servo/max_failed_registrations): no move, a new image
+        if (step.reregister) {  // servo/distance_from_motion: no move, a new image, without the views before it
+          ROS_INFO("toolpoint_servo: %s", step.reason.c_str());
+          chain_->reset();
+          server_.publishFeedback(feedback);
+          settled = image_msg->header.stamp;
+          continue;
+        }
+        if (step.probe) {  // the move measures the distance against this view, whatever its registration
+          ROS_INFO("toolpoint_servo: %s", step.reason.c_str());
+          chain_->measureFrom(*image, prior.query_to_reference);
+        } else if (!registration.ok()) {  // tolerated (servo/max_failed_registrations): no move, a new image
           ROS_WARN("toolpoint_servo: %s; trying a new image", failed_registration.c_str());
           server_.publishFeedback(feedback);
           settled = image_msg->header.stamp;

@@ -217,16 +217,21 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
       return (p.translation_known ? registrar : first_registrar)->registerImages(view, context, p);
     });
     trial.registration_s += seconds(t0);
-    const tp::ServoStep step = controller.update(reg);
+    const auto link = chain->lastLink();
+    const double true_distance = arm.toolPose().translation().z();  // above the plane z = 0, looking down
+    const tp::ServoStep step = controller.update(reg, link ? std::optional<double>(link->scale) : std::nullopt);
+    if (step.reregister) chain->reset();
+    if (step.probe) chain->measureFrom(view, prior.query_to_reference);
     if (st.verbose) {
       // The view's scale onto the context: the prior's and the registration's against the truth.
       const double truth = trueToolToContext(arm).scale;
       std::fprintf(stderr,
                    "  trial %d it %d [%s %s, %d/%d inliers, %.2f s; scale / truth: prior %.3f, registered %.3f; "
-                   "distance %.3f m] %s%s\n",
+                   "distance %.3f m, true %.3f m; view onto the previous: %s] %s%s\n",
                    index, controller.iterations(), method_name.c_str(), tp::toString(reg.status), reg.inliers,
                    reg.correspondences, reg.seconds, prior.query_to_reference.scale / truth,
-                   reg.query_to_reference.scale / truth, step.distance_m, step.reason.c_str(),
+                   reg.query_to_reference.scale / truth, step.distance_m, true_distance,
+                   link ? ("scale " + std::to_string(link->scale)).c_str() : "none", step.reason.c_str(),
                    reg.ok() && !reg.message.empty() ? (" (" + reg.message + ")").c_str() : "");
     }
     if (!arm.move(step.delta)) controller.halt("the move would leave the arm's workspace");
@@ -268,6 +273,7 @@ int main(int argc, char** argv) {
   // options given here.
   tp::RegistrationOptions registration = tp::ToolpointServoConfig{}.registration;
   tp::ViewChainOptions view_chain = tp::ToolpointServoConfig{}.view_chain;
+  tp::ServoOptions::DistanceFromMotion distance_from_motion = tp::ToolpointServoConfig{}.servo.distance_from_motion;
   std::string config_file;
   double crop_factor = registration.reference_crop_factor;
   int max_dimension = registration.max_dimension_px, first_max_dimension = 400, passes = registration.passes;
@@ -342,6 +348,10 @@ int main(int argc, char** argv) {
              "accepted one, the direct registration replaced when it fails or disagrees (the node's view_chain)");
   cli.flag("verbose", verbose,
            "print every servo step on stderr, with the prior's and the registration's scale over the true one");
+  std::string motion_mode = "config";
+  cli.option("distance-from-motion", motion_mode,
+             "config (the config's servo.distance_from_motion.enabled), on or off: the distance measured by each "
+             "move along the axis and the view chain, a registration whose scale disagrees with it made again");
   bool save_views = false;
   cli.flag("save-views", save_views,
            "write each trial's context image and every toolpoint view it registered into --out "
@@ -377,6 +387,7 @@ int main(int argc, char** argv) {
       const tp::ToolpointServoConfig config = tp::ToolpointServoConfig::fromConfig(root);
       registration = config.registration;
       view_chain = config.view_chain;
+      distance_from_motion = config.servo.distance_from_motion;
     }
   } catch (const pp::ConfigError& e) {
     return cli.fail(e.what(), 2);
@@ -401,6 +412,10 @@ int main(int argc, char** argv) {
     return cli.fail("--view-chain must be config, on or off", 2);
   st.view_chain = view_chain;
   if (chain_mode != "config") st.view_chain.enabled = chain_mode == "on";
+  if (motion_mode != "config" && motion_mode != "on" && motion_mode != "off")
+    return cli.fail("--distance-from-motion must be config, on or off", 2);
+  st.servo.distance_from_motion = distance_from_motion;
+  if (motion_mode != "config") st.servo.distance_from_motion.enabled = motion_mode == "on";
   st.first_max_dimension_px = first_max_dimension;
   if (first_prior != "scale-rotation" && first_prior != "tf")
     return cli.fail("--first-prior must be scale-rotation or tf", 2);
@@ -420,12 +435,13 @@ int main(int argc, char** argv) {
   std::printf(
       "toolpoint servo trials: %d, %s light, %s toolpoint camera, %s, %s control, %dx%d, criteria %.0f %% / "
       "%.0f deg / %.0f px; first prior %s, crop factor %.2f, scale steps %d (%s, judged against the %s); view chain "
-      "%s\n",
+      "%s, distance from motion %s\n",
       trials, light.c_str(), modality.c_str(), st.registration.method.c_str(), st.servo.open_loop ? "open-loop" : "PID",
       width, height, 100 * st.servo.stop.scale, st.servo.stop.rotation_deg, st.servo.stop.translation_px,
       first_prior.c_str(), st.registration.reference_crop_factor, st.registration.scale_steps,
       st.registration.scale_search_on_failure ? "on-failure" : "always",
-      st.registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior", st.view_chain.enabled ? "on" : "off");
+      st.registration.criteria.scale_about_hypothesis ? "hypothesis" : "prior", st.view_chain.enabled ? "on" : "off",
+      st.servo.distance_from_motion.enabled ? "on" : "off");
   std::vector<Trial> results(static_cast<std::size_t>(trials));
   std::atomic<int> next{0}, done{0};
   std::mutex print_mutex;

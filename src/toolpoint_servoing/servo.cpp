@@ -40,6 +40,15 @@ Similarity imageMotion(const Pose& delta, double distance_m, double focal_px, co
   return m;
 }
 
+// s with its scale replaced, keeping where it puts `centre` and its rotation.
+Similarity withScale(const Similarity& s, double scale, const cv::Point2d& centre) {
+  Similarity out{scale, s.rotation_rad, 0, 0};
+  const cv::Point2d at = s.apply(centre), moved = out.apply(centre);
+  out.tx = at.x - moved.x;
+  out.ty = at.y - moved.y;
+  return out;
+}
+
 Pose makeMove(double phi_rad, const Eigen::Vector3d& t) {
   Pose delta = Pose::Identity();
   delta.linear() = Eigen::AngleAxisd(phi_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -83,6 +92,12 @@ std::string ServoOptions::problem() const {
   if (!(max_scale_jump > 0)) return "max_scale_jump must be > 0";
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (max_failed_registrations < 1) return "max_failed_registrations must be >= 1";
+  if (!(distance_from_motion.min_scale_change > 0 && distance_from_motion.min_scale_change < 1))
+    return "distance_from_motion.min_scale_change must be in (0, 1)";
+  if (!(distance_from_motion.max_scale_disagreement > 0))
+    return "distance_from_motion.max_scale_disagreement must be > 0";
+  if (!(distance_from_motion.probe_m >= 0 && distance_from_motion.probe_m < max_distance_m))
+    return "distance_from_motion.probe_m must be in [0, max_distance_m)";
   return "";
 }
 
@@ -107,7 +122,10 @@ Status ServoController::start(const ServoTarget& target) {
   state_ = options_.initial_estimate ? ServoState::kInitial : ServoState::kServoing;
   iterations_ = failures_ = 0;
   initial_done_ = moved_ = have_previous_ = false;
-  distance_m_ = target.distance_m;
+  distance_m_ = plane_distance_m_ = target.distance_m;
+  axial_since_success_m_ = 0;
+  surface_error_m_.reset();
+  reregistered_ = probed_ = false;
   integral_ = previous_ = ServoErrors{};
   prior_ = target.prior;
   last_ = ServoStep{};
@@ -131,7 +149,7 @@ void ServoController::halt(const std::string& reason) {
   fail(step, "halted: " + reason);
 }
 
-ServoStep ServoController::update(const Registration& registration) {
+ServoStep ServoController::update(const Registration& registration, std::optional<double> view_scale) {
   ServoStep step;
   step.distance_m = distance_m_;
   if (state_ != ServoState::kInitial && state_ != ServoState::kServoing) {
@@ -141,6 +159,24 @@ ServoStep ServoController::update(const Registration& registration) {
   }
   ++iterations_;
   const ServoState phase = options_.initial_estimate && !initial_done_ ? ServoState::kInitial : ServoState::kServoing;
+  const double focal_px = 0.5 * target_.width / std::tan(0.5 * target_.hfov_rad);
+  const cv::Point2d centre(0.5 * (target_.width - 1), 0.5 * (target_.height - 1));
+  const ServoOptions::DistanceFromMotion& motion = options_.distance_from_motion;
+  if (motion.enabled && motion.probe_m > 0 && !probed_) {
+    // Back off along the axis; the next view is predicted from the first prior and the move.
+    probed_ = true;
+    step.delta = makeMove(0, Eigen::Vector3d(0, 0, -motion.probe_m));
+    step.state = state_ = phase;
+    step.probe = true;
+    step.reason = format("probing the distance: backing off %.3f m (this view's registration, ", motion.probe_m) +
+                  (registration.ok() ? "successful" : toString(registration.status)) + ", is not used)";
+    prior_.query_to_reference =
+        prior_.query_to_reference.compose(imageMotion(step.delta, distance_m_, focal_px, centre));
+    distance_m_ += motion.probe_m;
+    plane_distance_m_ += motion.probe_m;
+    axial_since_success_m_ = -motion.probe_m;
+    return last_ = step;
+  }
 
   if (!registration.ok()) {
     const std::string why = std::string("registration failed (") + toString(registration.status) +
@@ -156,10 +192,45 @@ ServoStep ServoController::update(const Registration& registration) {
   if (!finiteSimilarity(registration.query_to_reference) || !(registration.query_to_reference.scale > 0))
     return fail(step, "implausible registration: not a finite similarity with a positive scale");
 
-  const double focal_px = 0.5 * target_.width / std::tan(0.5 * target_.hfov_rad);
+  Similarity current = registration.query_to_reference;  // what the step follows
+  const double t_axial = axial_since_success_m_;
+  if (motion.enabled && view_scale && std::isfinite(*view_scale) &&
+      std::abs(1 - *view_scale) >= motion.min_scale_change) {
+    // d_new / d_old = view scale and d_old - d_new = t_axial.
+    const double d_old = t_axial / (1 - *view_scale);
+    if (d_old >= options_.min_distance_m && d_old <= options_.max_distance_m)
+      surface_error_m_ = plane_distance_m_ + t_axial - d_old;
+  }
+  const double measured_m = plane_distance_m_ - surface_error_m_.value_or(0);
+  if (!(target_.context_distance_m > 0) && surface_error_m_) distance_m_ = step.distance_m = measured_m;
   if (target_.context_distance_m > 0) {
-    const double d =
-        focal_px * registration.query_to_reference.scale * target_.context_distance_m / target_.context_fx_px;
+    const double context_m = target_.context_distance_m - surface_error_m_.value_or(0);
+    if (surface_error_m_) {
+      // The scale the measured distances give this view onto the context.
+      const double s_measured = measured_m * target_.context_fx_px / (focal_px * context_m);
+      const double disagreement = registration.query_to_reference.scale / s_measured - 1;
+      if (std::abs(disagreement) > motion.max_scale_disagreement) {
+        const std::string why = format(
+            "its scale disagrees by %+.1f %% with the distance the motion measured (%.3f m; surface %+.3f m from "
+            "the estimate)",
+            100 * disagreement, measured_m, -*surface_error_m_);
+        if (reregistered_) return fail(step, "implausible registration: " + why);
+        // Once per view: the same view again, under the measured scale about where this one put its centre.
+        reregistered_ = true;
+        prior_ = RegistrationPrior{withScale(registration.query_to_reference, s_measured, centre), true};
+        axial_since_success_m_ = 0;
+        step.state = state_ = phase;
+        step.errors = last_.errors;
+        step.distance_m = distance_m_ = measured_m;
+        step.reregister = true;
+        step.reason = "registering again: " + why;
+        return last_ = step;
+      }
+      // Within the tolerance the measured scale is the better one: the registration's, made under
+      // another light, can be some per cent off.
+      current = withScale(current, s_measured, centre);
+    }
+    const double d = focal_px * current.scale * context_m / target_.context_fx_px;
     if (!(d >= options_.min_distance_m && d <= options_.max_distance_m))
       return fail(step, format("implausible registration: its scale puts the camera %.3f m from the surface, outside "
                                "[min_distance_m, max_distance_m] = [%.3f, %.3f]",
@@ -168,8 +239,7 @@ ServoStep ServoController::update(const Registration& registration) {
   }
 
   // E: current pixels -> target-view pixels; the target-view centre's place in the current view.
-  const Similarity E = target_.desired.inverse().compose(registration.query_to_reference);
-  const cv::Point2d centre(0.5 * (target_.width - 1), 0.5 * (target_.height - 1));
+  const Similarity E = target_.desired.inverse().compose(current);
   const cv::Point2d q = E.inverse().apply(centre);
   step.errors.scale = E.scale - 1;
   step.errors.rotation_rad = wrapAngle(E.rotation_rad);
@@ -187,7 +257,7 @@ ServoStep ServoController::update(const Registration& registration) {
     return fail(step, format("implausible registration: scale error %+.1f %% after a move (max_scale_jump %.0f %%)",
                              100 * e.scale, 100 * options_.max_scale_jump));
   failures_ = 0;
-  prior_.query_to_reference = registration.query_to_reference;
+  prior_.query_to_reference = current;
   prior_.translation_known = true;
 
   if (std::abs(e.scale) < options_.stop.scale && std::abs(e.rotation_rad) < options_.stop.rotation_deg * kDeg &&
@@ -253,6 +323,9 @@ ServoStep ServoController::update(const Registration& registration) {
   // The next view is predicted from this one and the move: the next registration's prior.
   prior_.query_to_reference = prior_.query_to_reference.compose(imageMotion(step.delta, distance_m_, focal_px, centre));
   distance_m_ -= t.z();
+  plane_distance_m_ -= t.z();
+  axial_since_success_m_ = t.z();
+  reregistered_ = false;  // a new view may be registered again once
   initial_done_ = initial_done_ || phase == ServoState::kInitial;
   moved_ = true;
   return last_ = step;

@@ -29,17 +29,26 @@ ViewChain::ViewChain(ViewChainOptions options, std::unique_ptr<Registrar> regist
 void ViewChain::reset() {
   previous_.release();
   chained_ = Registration{};
+  link_.reset();
+}
+
+void ViewChain::measureFrom(const cv::Mat& view, const Similarity& view_to_context) {
+  previous_ = view.clone();
+  previous_to_context_ = view_to_context;
+  previous_verified_ = false;
 }
 
 Registration ViewChain::registerView(const cv::Mat& view, const RegistrationPrior& prior,
                                      const std::function<Registration(const RegistrationPrior&)>& direct) {
   chained_ = Registration{};
+  link_.reset();
   RegistrationPrior direct_prior = prior;
   if (options_.enabled && !previous_.empty() && prior.translation_known) {
     // Where the prior (the motion since the previous view) puts this view in the previous one.
     const Similarity to_previous = previous_to_context_.inverse().compose(prior.query_to_reference);
     chained_ = registrar_->registerImages(view, previous_, RegistrationPrior{to_previous, true});
     if (chained_.ok()) {
+      link_ = chained_.query_to_reference;
       chained_.query_to_reference = previous_to_context_.compose(chained_.query_to_reference);
       chained_.residual = prior.query_to_reference.inverse().compose(chained_.query_to_reference);
       for (Correspondence& c : chained_.inlier_matches)
@@ -48,7 +57,7 @@ Registration ViewChain::registerView(const cv::Mat& view, const RegistrationPrio
     }
   }
   Registration out = direct(direct_prior);
-  if (chained_.ok()) {
+  if (chained_.ok() && previous_verified_) {
     char why[200] = "";
     if (!out.ok()) {
       std::snprintf(why, sizeof why, "through the previous view; the direct registration failed (%s: %s)",
@@ -82,6 +91,7 @@ Registration ViewChain::registerView(const cv::Mat& view, const RegistrationPrio
   if (out.ok() && options_.enabled) {
     previous_ = view.clone();
     previous_to_context_ = out.query_to_reference;
+    previous_verified_ = true;
   }
   return out;
 }

@@ -10,6 +10,7 @@
 // holds still.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -283,9 +284,14 @@ TEST(ToolpointServoNode, TwistsBringTheCameraOntoATargetPixel) {
   EXPECT_EQ(o.result.roi.height, 144u);
   EXPECT_NEAR(o.result.roi.x_offset + 0.5 * o.result.roi.width - 0.5, 540, 1.0);
   EXPECT_NEAR(o.result.roi.y_offset + 0.5 * o.result.roi.height - 0.5, 400, 1.0);
-  ASSERT_GE(o.feedback.size(), 2u);
+  ASSERT_GE(o.feedback.size(), 3u);  // the probe, the first move, a check
   EXPECT_EQ(o.feedback.front().twist_command.header.frame_id, "twist/toolpoint_camera_optical_frame");
   EXPECT_TRUE(o.feedback.front().pose_command.header.frame_id.empty());
+  // The first move is the distance probe: 0.1 m back along the optical axis, nothing else.
+  const auto& probe = o.feedback.front().camera_move;
+  EXPECT_NEAR(probe.translation.z, -0.1, 1e-9);
+  EXPECT_NEAR(std::hypot(probe.translation.x, probe.translation.y), 0.0, 1e-9);
+  EXPECT_NEAR(probe.rotation.w, 1.0, 1e-9);
 }
 
 TEST(ToolpointServoNode, BadGoalsAreAbortedNamingTheProblemAndTheArmStays) {

@@ -235,6 +235,10 @@ TEST(ShippedConfigs, ToolpointServoFileHoldsTheStructDefaults) {
   PP_EXPECT_DEFAULT(servo.max_scale_jump);
   PP_EXPECT_DEFAULT(servo.max_iterations);
   PP_EXPECT_DEFAULT(servo.max_failed_registrations);
+  PP_EXPECT_DEFAULT(servo.distance_from_motion.enabled);
+  PP_EXPECT_DEFAULT(servo.distance_from_motion.probe_m);
+  PP_EXPECT_DEFAULT(servo.distance_from_motion.min_scale_change);
+  PP_EXPECT_DEFAULT(servo.distance_from_motion.max_scale_disagreement);
 #undef PP_EXPECT_DEFAULT
 }
 

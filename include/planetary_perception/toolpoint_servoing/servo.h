@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -55,6 +56,23 @@ struct ServoOptions {
   double max_scale_jump = 0.5;  ///< implausible too: |s - 1| above this once the camera has moved
   int max_iterations = 100;
   int max_failed_registrations = 1;  ///< consecutive failed registrations that halt (1: the first)
+  /// The distance measured by the arm's motion (off: the paper). After a move of t_z along the
+  /// optical axis, the new view maps onto the previous one with scale d_new / d_old (a registration
+  /// of the same camera under the same light: ViewChain::lastLink()), so d_old = t_z / (1 - scale)
+  /// without the distance estimates. Their common error (where the surface is; the two cameras
+  /// look down at it about along their axes) is then known, and the context distance corrected.
+  /// A registration onto the context whose scale disagrees with the measured distance is made
+  /// again, under a prior of the measured scale (ServoStep::reregister); if that disagrees too, it
+  /// is refused (once per view).
+  /// The measuring move can be the first one: probe_m > 0 backs the camera off that far along its
+  /// axis after the first view (whose registration is then not used: ServoStep::probe), so that
+  /// the first registration that is used has the measured scale to be judged against.
+  struct DistanceFromMotion {
+    bool enabled = false;
+    double probe_m = 0;                   ///< > 0: the first move backs off this far [m]; 0: no probe
+    double min_scale_change = 0.1;        ///< |1 - view scale| at least this to measure (a short move measures badly)
+    double max_scale_disagreement = 0.1;  ///< |s_registration / s_measured - 1| above this: disagrees
+  } distance_from_motion;
 
   std::string problem() const;  ///< empty when usable, else what is wrong (naming the field)
 };
@@ -80,7 +98,14 @@ struct ServoStep {
   Pose delta = Pose::Identity();
   double distance_m = 0;  ///< camera-to-surface distance estimate before the move
   bool clipped = false;   ///< delta was clipped to the step limits
-  std::string reason;     ///< why the state is what it is (failure, success, clipping)
+  /// Hold still and register the same view again under nextPrior(), without the views before it
+  /// (ViewChain::reset()): the registration disagreed with the distance measured by the motion.
+  bool reregister = false;
+  /// delta is the distance probe (ServoOptions::distance_from_motion): the view just registered is
+  /// the one the next view is measured against (ViewChain::measureFrom(), with nextPrior() as it was
+  /// before this update), whatever its registration onto the context gave.
+  bool probe = false;
+  std::string reason;  ///< why the state is what it is (failure, success, clipping)
 };
 
 struct ServoTarget {
@@ -105,8 +130,10 @@ class ServoController {
   /// Begins servoing to a target; fails (state stays as it was) when the target is unusable.
   Status start(const ServoTarget& target);
   /// One registration of the current toolpoint view onto the context image -> the next move.
-  /// A failed or implausible registration halts (state Failed, delta identity).
-  ServoStep update(const Registration& registration);
+  /// A failed or implausible registration halts (state Failed, delta identity). view_scale: the
+  /// scale of this view onto the previous successfully registered one, when they were registered
+  /// (ServoOptions::distance_from_motion).
+  ServoStep update(const Registration& registration, std::optional<double> view_scale = std::nullopt);
   /// Stops and fails with a reason (preemption, workspace, timeout from outside); no-op unless
   /// servoing (Initial or Servoing).
   void halt(const std::string& reason);
@@ -129,6 +156,12 @@ class ServoController {
   int iterations_ = 0, failures_ = 0;
   bool initial_done_ = false, moved_ = false, have_previous_ = false;
   double distance_m_ = 0;  // current camera-to-surface estimate, following the commanded moves
+  // distance_from_motion: the distance to the estimated surface (target.distance_m and the moves),
+  // the axial move commanded since the last successful registration, and the estimate's measured
+  // error (estimate - truth) once a move has measured it.
+  double plane_distance_m_ = 0, axial_since_success_m_ = 0;
+  std::optional<double> surface_error_m_;
+  bool reregistered_ = false, probed_ = false;
   ServoStep last_;
   ServoErrors integral_, previous_;
   RegistrationPrior prior_;

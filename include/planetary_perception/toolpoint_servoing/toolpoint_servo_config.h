@@ -164,6 +164,11 @@ struct ToolpointServoConfig {
     s.read("max_scale_jump", o.max_scale_jump, positive<double>());
     s.read("max_iterations", o.max_iterations, inRange(1, 100000));
     s.read("max_failed_registrations", o.max_failed_registrations, inRange(1, 1000));
+    ConfigReader m = s.child("distance_from_motion");
+    m.read("enabled", o.distance_from_motion.enabled);
+    m.read("min_scale_change", o.distance_from_motion.min_scale_change, inRange(0.01, 0.9));
+    m.read("max_scale_disagreement", o.distance_from_motion.max_scale_disagreement, positive<double>());
+    m.read("probe_m", o.distance_from_motion.probe_m, nonNegative<double>());
   }
 };
 

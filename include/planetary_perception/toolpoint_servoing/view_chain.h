@@ -13,6 +13,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -51,8 +52,17 @@ class ViewChain {
   Registration registerView(const cv::Mat& view, const RegistrationPrior& prior,
                             const std::function<Registration(const RegistrationPrior&)>& direct);
 
+  /// Makes `view` the previous view with view_to_context as its registration onto the context,
+  /// but only to measure the next view against (lastLink()) and to give the direct registration
+  /// its prior: an unverified view_to_context (ServoStep::probe's prior) never replaces the direct
+  /// registration.
+  void measureFrom(const cv::Mat& view, const Similarity& view_to_context);
+
   /// The last view's registration onto its predecessor (status kBadInput when none was tried).
   const Registration& lastChained() const { return chained_; }
+  /// The last view -> its predecessor, when that registration succeeded (its scale measures the
+  /// distance with the move between them: ServoOptions::distance_from_motion).
+  const std::optional<Similarity>& lastLink() const { return link_; }
 
  private:
   ViewChain(ViewChainOptions options, std::unique_ptr<Registrar> registrar);
@@ -61,7 +71,9 @@ class ViewChain {
   std::unique_ptr<Registrar> registrar_;
   cv::Mat previous_;
   Similarity previous_to_context_;
+  bool previous_verified_ = false;  // previous_to_context_ is a registration (not measureFrom's prior)
   Registration chained_;
+  std::optional<Similarity> link_;
 };
 
 }  // namespace planetary_perception::toolpoint

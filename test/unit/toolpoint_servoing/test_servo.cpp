@@ -366,3 +366,107 @@ TEST(Servo, NextPriorIsTheTargetsUntilARegistrationSucceeds) {
   EXPECT_NEAR(p.query_to_reference.scale, r.query_to_reference.scale / 1.25, 1e-9);
   EXPECT_LT(cornerError(p.query_to_reference.matrix(), t.desired.matrix(), t.width, t.height), 1e-6);
 }
+
+namespace {
+
+// A registration of the arm's current view with its scale off by `factor` about the view centre.
+Registration scaledRegistration(const SimulatedArm& arm, double factor) {
+  Registration r = exactRegistration(arm);
+  const Similarity& e = r.query_to_reference;
+  const cv::Point2d c(0.5 * (arm.toolCamera().width() - 1), 0.5 * (arm.toolCamera().height() - 1));
+  Similarity s{e.scale * factor, e.rotation_rad, 0, 0};
+  const cv::Point2d at = e.apply(c), moved = s.apply(c);
+  s.tx = at.x - moved.x;
+  s.ty = at.y - moved.y;
+  r.query_to_reference = s;
+  return r;
+}
+
+struct MeasuredServo {
+  std::unique_ptr<SimulatedArm> arm = makeArm();
+  Pose target_pose = SimulatedArm::downLooking(0.05, -0.1, 0.4, 0.2);
+  ServoController controller;
+
+  // Both distance estimates 0.15 m short (the paper's protocol: one error for both).
+  explicit MeasuredServo(ServoOptions options) : controller(options) {
+    EXPECT_TRUE(arm->setToolPose(SimulatedArm::downLooking(-0.1, 0.05, 0.6, 0.0)));
+    ServoTarget t = targetAt(*arm, target_pose, 0.6 - 0.15);
+    t.context_distance_m = arm->contextPose().translation().z() - 0.15;
+    t.context_fx_px = arm->contextCamera().fx();
+    EXPECT_TRUE(controller.start(t).ok());
+  }
+  double height() const { return arm->toolPose().translation().z(); }
+};
+
+ServoOptions measuring() {
+  ServoOptions o;
+  o.distance_from_motion.enabled = true;
+  o.distance_from_motion.probe_m = 0.15;
+  return o;
+}
+
+}  // namespace
+
+TEST(Servo, TheDistanceProbeMeasuresTheDistanceAndARegistrationThatDisagreesIsMadeAgain) {
+  MeasuredServo s(measuring());
+  ASSERT_TRUE(s.arm);
+  // The first view's registration (failed here) is not used: the camera backs off 0.15 m.
+  const ServoStep probe = s.controller.update(registrationWith(RegistrationStatus::kNoConsensus, "given"));
+  ASSERT_TRUE(probe.probe) << probe.reason;
+  EXPECT_EQ(probe.state, ServoState::kInitial);
+  EXPECT_NEAR(probe.delta.translation().z(), -0.15, 1e-12);
+  const double before = s.height();
+  ASSERT_TRUE(s.arm->move(probe.delta));
+  const double view_scale = s.height() / before;  // this view onto the probed one: d_new / d_old
+
+  // A registration 20 % off in scale (a look-alike place under another light): registered again,
+  // under the scale the measured distances give; the arm does not move.
+  const ServoStep again = s.controller.update(scaledRegistration(*s.arm, 0.8), view_scale);
+  ASSERT_TRUE(again.reregister) << again.reason;
+  EXPECT_NE(again.reason.find("disagrees by -20.0 %"), std::string::npos) << again.reason;
+  EXPECT_TRUE(again.delta.isApprox(Pose::Identity()));
+  EXPECT_NEAR(again.distance_m, 0.75, 1e-9);  // the truth, not 0.75 - 0.15
+  EXPECT_NEAR(s.controller.nextPrior().query_to_reference.scale, toolToContext(*s.arm).scale, 1e-6);
+
+  // One 5 % off: within the tolerance, followed with the measured scale, so the first move lands
+  // on the target (the estimates' 0.15 m would have put it 4 cm off).
+  const ServoStep first = s.controller.update(scaledRegistration(*s.arm, 1.05));
+  ASSERT_EQ(first.state, ServoState::kInitial) << first.reason;
+  EXPECT_FALSE(first.probe || first.reregister);
+  EXPECT_NEAR(first.distance_m, 0.75, 1e-9);
+  ASSERT_TRUE(s.arm->move(first.delta));
+  EXPECT_LT(positionError(s.arm->toolPose(), s.target_pose), 1e-3);
+}
+
+TEST(Servo, ARegistrationThatDisagreesWithTheMeasuredDistanceTwiceHalts) {
+  MeasuredServo s(measuring());
+  ASSERT_TRUE(s.arm);
+  const ServoStep probe = s.controller.update(exactRegistration(*s.arm));
+  const double before = s.height();
+  ASSERT_TRUE(s.arm->move(probe.delta));
+  EXPECT_TRUE(s.controller.update(scaledRegistration(*s.arm, 1.3), s.height() / before).reregister);
+  const ServoStep refused = s.controller.update(scaledRegistration(*s.arm, 1.3));
+  EXPECT_EQ(refused.state, ServoState::kFailed);
+  EXPECT_NE(refused.reason.find("implausible registration: its scale disagrees by +30.0 %"), std::string::npos)
+      << refused.reason;
+}
+
+TEST(Servo, WithoutTheMeasurementTheDistanceIsTheEstimates) {
+  // Off (the paper), or a view scale too near 1 to measure by: the estimates, as before.
+  ServoOptions short_moves = measuring();
+  short_moves.distance_from_motion.probe_m = 0;
+  for (const ServoOptions& o : {ServoOptions{}, short_moves}) {
+    MeasuredServo s(o);
+    ASSERT_TRUE(s.arm);
+    const ServoStep first = s.controller.update(scaledRegistration(*s.arm, 1.0), 1.02);
+    ASSERT_EQ(first.state, ServoState::kInitial) << first.reason;
+    EXPECT_FALSE(first.probe);
+    EXPECT_NEAR(first.distance_m, 0.6 * (1.5 - 0.15) / 1.5, 1e-6);
+  }
+  ServoOptions bad = measuring();
+  bad.distance_from_motion.min_scale_change = 1.0;
+  EXPECT_NE(bad.problem().find("distance_from_motion.min_scale_change"), std::string::npos);
+  bad = measuring();
+  bad.distance_from_motion.probe_m = -0.1;
+  EXPECT_NE(bad.problem().find("distance_from_motion.probe_m"), std::string::npos);
+}

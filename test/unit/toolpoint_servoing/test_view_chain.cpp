@@ -149,3 +149,36 @@ TEST(ViewChain, RefusesUnusableOptionsNamingThem) {
   EXPECT_FALSE(tp::ViewChain::make(o, &error));
   EXPECT_NE(error.find("registration: method"), std::string::npos) << error;
 }
+
+TEST(ViewChain, AViewToMeasureFromGivesTheLinkAndThePriorButReplacesNothing) {
+  // ServoStep::probe: the first view is kept with an unverified registration (the first prior),
+  // the next is measured against it.
+  const Scene scene;
+  auto chain = enabledChain();
+  const cv::Point first(300, 200), second(340, 230);
+  const tp::Similarity assumed{1.0, 0.0, first.x + 25.0, first.y - 20.0};  // the prior: 32 px off
+  chain->measureFrom(scene.view(first), assumed);
+  const tp::Similarity moved = assumed.compose(tp::Similarity{1.0, 0.0, 40.0, 30.0});  // the move's prediction
+  tp::RegistrationPrior seen;
+  tp::Registration r = chain->registerView(scene.view(second), priorAt(moved), [&](const tp::RegistrationPrior& p) {
+    seen = p;
+    return succeeded(Scene::truth(second));
+  });
+  ASSERT_TRUE(chain->lastLink());
+  EXPECT_NEAR(chain->lastLink()->scale, 1.0, 0.01);
+  EXPECT_NEAR(chain->lastLink()->tx, 40.0, 2.0);
+  EXPECT_NEAR(chain->lastLink()->ty, 30.0, 2.0);
+  EXPECT_LT(offPx(seen.query_to_reference, moved), 3.0);  // the prior: the assumed one and the link
+  // The direct registration disagrees with the assumed registration by 32 px, and is kept.
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.method, "given");
+  EXPECT_EQ(r.query_to_reference.tx, Scene::truth(second).tx);
+  // Its failure is not covered by the unverified one either.
+  chain->measureFrom(scene.view(first), assumed);
+  r = chain->registerView(scene.view(second), priorAt(moved), [&](const tp::RegistrationPrior&) { return failed(); });
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(chain->lastLink());
+  // An accepted view is verified again: the next failure is replaced by the chain.
+  chain->reset();
+  EXPECT_FALSE(chain->lastLink());
+}
