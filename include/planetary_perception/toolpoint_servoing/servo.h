@@ -66,7 +66,9 @@ struct ServoOptions {
   /// is refused (once per view).
   /// The measuring move can be the first one: probe_m > 0 backs the camera off that far along its
   /// axis after the first view (whose registration is then not used: ServoStep::probe), so that
-  /// the first registration that is used has the measured scale to be judged against.
+  /// the first registration that is used has the measured scale to be judged against. A move
+  /// without a view scale after it (no view chain, or a prior that does not know the translation,
+  /// which the chain needs) measures nothing: until one does, the estimates are used, as when off.
   struct DistanceFromMotion {
     bool enabled = false;
     double probe_m = 0;                   ///< > 0: the first move backs off this far [m]; 0: no probe
