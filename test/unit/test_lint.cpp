@@ -57,8 +57,9 @@ TEST(Lint, RostestArgumentsCarryNoPathButTheTestDataFolder) {
     const std::string body = (*c)[1];
     for (std::sregex_iterator a(body.begin(), body.end(), arg); a != end; ++a) {
       const std::string value = (*a)[2];
-      if (value.find('/') != std::string::npos || value.find("${") != std::string::npos)
+      if (value.find('/') != std::string::npos || value.find("${") != std::string::npos) {
         EXPECT_EQ((*a).str(), "test_data:=${PP_TEST_DATA}") << "in add_rostest(" << body << ")";
+      }
     }
   }
   EXPECT_GE(calls, 10) << "add_rostest calls found in CMakeLists.txt";
