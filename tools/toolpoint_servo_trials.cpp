@@ -171,10 +171,8 @@ Trial runTrial(int index, std::uint64_t seed, const Settings& st, const std::str
     target.prior.translation_known = true;
   } else {
     const double relative_roll = trueToolToContext(arm).rotation_rad;
-    target.prior.query_to_reference = tp::Similarity{sensor_distance_est / context_distance_est, relative_roll, 0, 0};
-    const cv::Point2d c = target.prior.query_to_reference.apply(tool_centre);
-    target.prior.query_to_reference.tx = tool_centre.x - c.x;
-    target.prior.query_to_reference.ty = tool_centre.y - c.y;
+    target.prior.query_to_reference =
+        tp::Similarity{}.about(tool_centre, sensor_distance_est / context_distance_est, relative_roll);
   }
 
   std::string error;

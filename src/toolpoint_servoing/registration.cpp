@@ -33,6 +33,14 @@ Similarity Similarity::compose(const Similarity& other) const {
   return out;
 }
 
+Similarity Similarity::about(const cv::Point2d& p, double new_scale, double new_rotation_rad) const {
+  Similarity out{new_scale, new_rotation_rad, 0, 0};
+  const cv::Point2d at = apply(p), moved = out.apply(p);
+  out.tx = at.x - moved.x;
+  out.ty = at.y - moved.y;
+  return out;
+}
+
 Eigen::Matrix<double, 2, 3> Similarity::matrix() const {
   const double c = scale * std::cos(rotation_rad), s = scale * std::sin(rotation_rad);
   Eigen::Matrix<double, 2, 3> A;
@@ -233,14 +241,11 @@ Registration CorrespondenceRegistrar::registerImages(const cv::Mat& query_in, co
   // A hypothesis turns and scales the prior about the query's centre, where the prior puts it
   // (the reference is cropped about that point when the translation is known).
   const cv::Point2d centre(0.5 * (query.cols - 1), 0.5 * (query.rows - 1));
-  const cv::Point2d predicted = prior.query_to_reference.apply(centre);
   const auto hypothesis = [&](int scale_k, double rotation_rad) {
     RegistrationPrior h = prior;
-    h.query_to_reference.rotation_rad += rotation_rad;
-    h.query_to_reference.scale *= std::pow(options_.scale_step, scale_k);
-    const cv::Point2d moved = h.query_to_reference.apply(centre);
-    h.query_to_reference.tx += predicted.x - moved.x;
-    h.query_to_reference.ty += predicted.y - moved.y;
+    const Similarity& p = prior.query_to_reference;
+    h.query_to_reference =
+        p.about(centre, p.scale * std::pow(options_.scale_step, scale_k), p.rotation_rad + rotation_rad);
     return h;
   };
   // Scale levels in the order tried: 0, -1, +1, -2, +2, ...

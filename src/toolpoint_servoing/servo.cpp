@@ -40,15 +40,6 @@ Similarity imageMotion(const Pose& delta, double distance_m, double focal_px, co
   return m;
 }
 
-// s with its scale replaced, keeping where it puts `centre` and its rotation.
-Similarity withScale(const Similarity& s, double scale, const cv::Point2d& centre) {
-  Similarity out{scale, s.rotation_rad, 0, 0};
-  const cv::Point2d at = s.apply(centre), moved = out.apply(centre);
-  out.tx = at.x - moved.x;
-  out.ty = at.y - moved.y;
-  return out;
-}
-
 Pose makeMove(double phi_rad, const Eigen::Vector3d& t) {
   Pose delta = Pose::Identity();
   delta.linear() = Eigen::AngleAxisd(phi_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -217,7 +208,9 @@ ServoStep ServoController::update(const Registration& registration, std::optiona
         if (reregistered_) return fail(step, "implausible registration: " + why);
         // Once per view: the same view again, under the measured scale about where this one put its centre.
         reregistered_ = true;
-        prior_ = RegistrationPrior{withScale(registration.query_to_reference, s_measured, centre), true};
+        prior_ = RegistrationPrior{
+            registration.query_to_reference.about(centre, s_measured, registration.query_to_reference.rotation_rad),
+            true};
         axial_since_success_m_ = 0;
         step.state = state_ = phase;
         step.errors = last_.errors;
@@ -228,7 +221,7 @@ ServoStep ServoController::update(const Registration& registration, std::optiona
       }
       // Within the tolerance the measured scale is the better one: the registration's, made under
       // another light, can be some per cent off.
-      current = withScale(current, s_measured, centre);
+      current = current.about(centre, s_measured, current.rotation_rad);
     }
     const double d = focal_px * current.scale * context_m / target_.context_fx_px;
     if (!(d >= options_.min_distance_m && d <= options_.max_distance_m))

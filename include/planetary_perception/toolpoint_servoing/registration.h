@@ -28,6 +28,9 @@ struct Similarity {
   Similarity inverse() const;
   /// (*this) after other: p -> this(other(p)).
   Similarity compose(const Similarity& other) const;
+  /// The similarity of this scale and rotation that maps p where this one does (a scale or
+  /// rotation changed about a point, e.g. the view's centre).
+  Similarity about(const cv::Point2d& p, double scale, double rotation_rad) const;
   Eigen::Matrix<double, 2, 3> matrix() const;
   /// The similarity nearest a 2x3 affine (its rotation-and-scale part projected on s R).
   static Similarity fromAffine(const Eigen::Matrix<double, 2, 3>& A);

@@ -66,6 +66,17 @@ TEST(Similarity, ComposeInverseAndAffineRoundTrip) {
   EXPECT_NEAR(tp::cornerError(a.matrix(), c.matrix(), 100, 80), 0.0, 1e-9);
 }
 
+TEST(Similarity, AboutAPointKeepsItsImage) {
+  const tp::Similarity a{1.3, 0.4, 12, -7};
+  const cv::Point2d p(31, -17);
+  const tp::Similarity b = a.about(p, 0.9, -0.2);
+  EXPECT_EQ(b.scale, 0.9);
+  EXPECT_EQ(b.rotation_rad, -0.2);
+  EXPECT_NEAR(b.apply(p).x, a.apply(p).x, 1e-9);
+  EXPECT_NEAR(b.apply(p).y, a.apply(p).y, 1e-9);
+  EXPECT_GT(cv::norm(b.apply({0, 0}) - a.apply({0, 0})), 1.0);  // elsewhere it moves
+}
+
 TEST(Msac, RecoversSimilarityAmongOutliers) {
   const tp::Similarity truth{1.1, 0.2, 14, -9};
   std::mt19937_64 rng(3);

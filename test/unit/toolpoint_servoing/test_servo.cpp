@@ -372,13 +372,9 @@ namespace {
 // A registration of the arm's current view with its scale off by `factor` about the view centre.
 Registration scaledRegistration(const SimulatedArm& arm, double factor) {
   Registration r = exactRegistration(arm);
-  const Similarity& e = r.query_to_reference;
+  const Similarity e = r.query_to_reference;
   const cv::Point2d c(0.5 * (arm.toolCamera().width() - 1), 0.5 * (arm.toolCamera().height() - 1));
-  Similarity s{e.scale * factor, e.rotation_rad, 0, 0};
-  const cv::Point2d at = e.apply(c), moved = s.apply(c);
-  s.tx = at.x - moved.x;
-  s.ty = at.y - moved.y;
-  r.query_to_reference = s;
+  r.query_to_reference = e.about(c, e.scale * factor, e.rotation_rad);
   return r;
 }
 
