@@ -104,7 +104,7 @@ class UNet(nn.Module):
     """A small U-Net: five stride-2 stages down (a receptive field that sees the sky above the
     ground, or a whole large rock), five up with skip connections; stride 32."""
 
-    def __init__(self, classes=2, width=16, stages=5):
+    def __init__(self, classes=2, width=16, stages=5, full_res=False):
         super().__init__()
 
         # No batch normalisation: the augmented training crops and the plain validation images
@@ -117,20 +117,27 @@ class UNet(nn.Module):
         # Up k takes stage k + 1's features to stage k's size and channels.
         self.up = nn.ModuleList(nn.ConvTranspose2d(widths[k + 1], widths[k], 2, 2) for k in range(stages - 1))
         self.last = nn.ConvTranspose2d(widths[0], width, 2, 2)
+        # The first stage works at half resolution: a tube 4 to 8 pixels wide, or a rock's outline,
+        # is drawn from 2x2-pixel cells. With `full_res`, a 3x3 convolution of the image itself joins
+        # the last upsampling, so that the head sees the image's own edges.
+        self.full = nn.Sequential(nn.Conv2d(1, width, 3, 1, 1), nn.ReLU()) if full_res else None
         self.head = nn.Conv2d(width, classes, 3, 1, 1)
         self.relu = nn.ReLU()
         self.stride = (2 ** stages, 2 ** stages)
         self.register_buffer("prior", torch.zeros(1, classes, 1, 1))
 
     def logits(self, x):
-        skips = []
+        image, skips = x, []
         for d in self.down:
             x = d(x)
             skips.append(x)
         y = skips[-1]
         for k in reversed(range(len(self.up))):
             y = self.relu(self.up[k](y) + skips[k])
-        return self.head(self.relu(self.last(y)))
+        y = self.last(y)
+        if self.full is not None:
+            y = y + self.full(image)
+        return self.head(self.relu(y))
 
     def forward(self, x):
         return torch.softmax(self.logits(x) + self.prior, dim=1)

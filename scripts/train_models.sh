@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Renders the synthetic training and test sets and trains the two shipped segmentation models
 # (models/rock_sand_tube.onnx, models/sky_terrain.onnx) exactly as models/README.md records.
-# Deterministic given the seeds; about 45 min on 2 cores (both trainings run side by side).
+# Deterministic given the seeds; about 55 min on 2 cores (both trainings run side by side).
 #   usage: bash scripts/train_models.sh DEVEL_LIB_DIR WORK_DIR [SHARED_DATA_DIR] [MODELS_DIR]
 #   (make build first; SHARED_DATA_DIR defaults to ../shared/data beside the repository)
 set -euo pipefail
@@ -31,9 +31,9 @@ mkdir -p "$work" "$models"
   --views 60 --scenes 2 --seed 41 --quiet
 
 train=(/usr/bin/python3 "$here/train_segmentation.py" --threads 1)
-"${train[@]}" --task rock_sand_tube --arch unet --width 0.1875 --crop 256x256 --lr 1e-3 --repeat-real 4 \
-  --balance-sources --data "$work/depot_train" --data "$shared/ai4mars_msl_train150" --test "$work/depot_unseen" \
-  --epochs 36 --patience 10 --out "$models/rock_sand_tube.onnx" \
+"${train[@]}" --task rock_sand_tube --arch unet --width 0.1875 --crop 256x256 --lr 1e-3 --lr-schedule cosine \
+  --repeat-real 4 --balance-sources --data "$work/depot_train" --data "$shared/ai4mars_msl_train150" \
+  --test "$work/depot_unseen" --epochs 100 --patience 100 --out "$models/rock_sand_tube.onnx" \
   > "$work/rock_sand_tube.log" 2>&1 &
 "${train[@]}" --task sky_terrain --data "$work/horizons_train" --test "$work/horizons_unseen" \
   --test "$shared/marsscapes_137_1" --input-width 306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 \

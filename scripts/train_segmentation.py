@@ -34,12 +34,14 @@ from segmentation_models import Table1Net, UNet, export_onnx  # noqa: E402
 
 IGNORE = 255
 TASKS = {
-    "rock_sand_tube": {"classes": ["sand", "rock", "tube"]},
+    # edge_refinement: the C++ Segmenter guided-filters the probabilities by the image (radius in
+    # working-width pixels; at_working_width: before resizing them to the image), chosen on sets
+    # neither trained nor tested on: depots of seed 13, horizon views of seed 31. The scores this
+    # script writes are the network's without it.
+    "rock_sand_tube": {"classes": ["sand", "rock", "tube"],
+                       "edge_refinement": {"radius": 3, "eps": 3e-4, "at_working_width": True}},
     # top_connected: classes kept only where they reach the image's top row (the C++ Segmenter
     # applies the same after the network, from the model's YAML).
-    # edge_refinement: the C++ Segmenter guided-filters the probabilities by the image (radius in
-    # working-width pixels), chosen on horizon views of seed 31, neither training nor test sites;
-    # the scores this script writes are the network's without it.
     "sky_terrain": {"classes": ["terrain", "sky"], "top_connected": ["sky"],
                     "edge_refinement": {"radius": 30, "eps": 1e-4}},
 }
@@ -257,6 +259,8 @@ def main():
                    help="dilations of the context block's convolutions after its first, comma-separated")
     p.add_argument("--refine", type=int, default=0,
                    help="filters of a full-resolution refinement after the rock network's last deconvolution (0: none)")
+    p.add_argument("--full-res", action="store_true",
+                   help="U-Net: a full-resolution convolution of the image into the last upsampling (sharper edges)")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many optimiser steps (tests)")
     p.add_argument("--batch", type=int, default=4)
@@ -299,7 +303,7 @@ def main():
         raise SystemExit(f"--arch table1 is the rock/sand/tube network, not {a.task}'s")
     model = (Table1Net(len(classes), a.scale, a.width, skips=not a.no_skips, context=not a.no_context,
                        dilations=dilations, refine=a.refine) if arch == "table1"
-             else UNet(len(classes), max(4, int(16 * a.width * 4))))
+             else UNet(len(classes), max(4, int(16 * a.width * 4)), full_res=a.full_res))
     sh, sw = model.stride
     if ch % sh or cw % sw:
         raise SystemExit(f"--crop {cw}x{ch}: width must be a multiple of {sw} and height of {sh}")

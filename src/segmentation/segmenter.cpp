@@ -29,6 +29,7 @@ Result<Segmenter> Segmenter::load(const std::string& onnx_path) {
     if (const YAML::Node r = meta["edge_refinement"]) {
       s.refinement_.radius = r["radius"].as<int>();
       if (r["eps"]) s.refinement_.eps = r["eps"].as<double>();
+      if (r["at_working_width"]) s.refinement_.at_working_width = r["at_working_width"].as<bool>();
       if (!s.refinement_.usable())
         return R::failure(meta_path + ": edge_refinement needs radius >= 0 (0: none) and eps > 0");
     }
@@ -98,16 +99,15 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
   }
   Output result;
   const cv::Rect crop(0, 0, grey.cols, grey.rows);
-  for (int c = 0; c < out.size[1]; ++c) {
-    cv::Mat p = cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop);
-    // Bilinear weights are the same for every class: the probabilities still sum to 1.
-    if (resize)
-      cv::resize(p, p, image.size(), 0, 0, cv::INTER_LINEAR);
-    else
-      p = p.clone();
-    result.probabilities.push_back(p);
-  }
-  if (refinement_.radius > 0)
+  for (int c = 0; c < out.size[1]; ++c)
+    result.probabilities.push_back(cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop).clone());
+  const bool refine = refinement_.radius > 0;
+  if (refine && (refinement_.at_working_width || !resize))
+    refineEdges(result.probabilities, grey, refinement_.radius, refinement_.eps);
+  // Bilinear weights are the same for every class: the probabilities still sum to 1.
+  if (resize)
+    for (cv::Mat& p : result.probabilities) cv::resize(p, p, image.size(), 0, 0, cv::INTER_LINEAR);
+  if (refine && !refinement_.at_working_width && resize)
     refineEdges(result.probabilities, guide,
                 std::max(1, cvRound(refinement_.radius * static_cast<double>(image.cols) / grey.cols)),
                 refinement_.eps);

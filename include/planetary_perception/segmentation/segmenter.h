@@ -48,14 +48,17 @@ class Segmenter {
   const std::vector<std::string>& topConnected() const { return top_connected_; }
 
   /// Edge refinement: each class's probability guided-filtered (He et al.'s guided filter) by the
-  /// greyscale image at full resolution, then renormalised. The network's boundaries are as coarse
-  /// as its working width and its stride; the filter moves them onto the image's edges and smooths
-  /// probability blocks that lie inside one smooth region (a patch of sky the network took for
-  /// ground). radius is in working-width pixels (scaled to the image's), eps the filter's
-  /// regularisation (intensities in [0, 1]); radius 0: none. From the model's YAML (edge_refinement).
+  /// greyscale image (at full resolution, or at the working width), then renormalised. The network's boundaries are as
+  /// coarse as its working width and its stride; the filter moves them onto the image's edges and smooths probability
+  /// blocks that lie inside one smooth region (a patch of sky the network took for ground). radius is in working-width
+  /// pixels (scaled to the image's), eps the filter's regularisation (intensities in [0, 1]); radius 0: none.
+  /// at_working_width: filter at the working width, by the resized image, before the probabilities are resized to the
+  /// input (a fraction of the cost on a large image; the rock network's edges are drawn at that width anyway). From the
+  /// model's YAML (edge_refinement: radius, eps, at_working_width).
   struct EdgeRefinement {
     int radius = 0;
     double eps = 1e-3;
+    bool at_working_width = false;
     bool usable() const { return radius >= 0 && eps > 0; }
   };
   void setEdgeRefinement(const EdgeRefinement& refinement) { refinement_ = refinement; }

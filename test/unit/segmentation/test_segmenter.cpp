@@ -25,6 +25,10 @@ TEST(Segmenter, ReproducesTheTrainingScriptsOutput) {
   ASSERT_TRUE(seg.ok()) << seg.error();
   EXPECT_EQ(seg->classes(), (std::vector<std::string>{"sand", "rock", "tube"}));
   EXPECT_EQ(seg->stride(), cv::Size(24, 16));
+  // The script writes the rock network's edge refinement into its YAML; its check is the network's.
+  EXPECT_GT(seg->edgeRefinement().radius, 0);
+  EXPECT_TRUE(seg->edgeRefinement().at_working_width);
+  seg.value().setEdgeRefinement({});
   const cv::Mat input = cv::imread(kCheck + "/input.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(input.empty());
   std::ifstream shape_file(kCheck + "/output.txt");
@@ -161,6 +165,45 @@ TEST(Segmenter, EdgeRefinementMovesACoarseBoundaryOntoTheImagesEdge) {
   cv::minMaxLoc(p[1], &lo, &hi);
   EXPECT_GE(lo, 0.0);
   EXPECT_LE(hi, 1.0 + 1e-5);
+}
+
+TEST(Segmenter, EdgeRefinementAtTheWorkingWidthFiltersBeforeTheResize) {
+  // The tiny model works at 244 px; an image twice as wide, refined from the YAML at the working
+  // width, is the network's probabilities there, filtered by the resized image, then resized.
+  const std::string dir = ::testing::TempDir() + "/pp_working_refinement";
+  fs::create_directories(dir);
+  fs::copy_file(kModel, dir + "/m.onnx", fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/m.yaml") << "classes: [sand, rock, tube]\nstride: [16, 24]\ninput_width: 244\n"
+                                    "edge_refinement: {radius: 3, eps: 1e-3, at_working_width: true}\n";
+  auto refined = Segmenter::load(dir + "/m.onnx");
+  ASSERT_TRUE(refined.ok()) << refined.error();
+  EXPECT_TRUE(refined->edgeRefinement().at_working_width);
+  auto plain = Segmenter::load(kModel);
+  ASSERT_TRUE(plain.ok()) << plain.error();
+  plain.value().setEdgeRefinement({});
+  cv::Mat image = cv::imread(kCheck + "/input.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_EQ(image.cols, 244);
+  cv::Mat large;
+  cv::resize(image, large, image.size() * 2, 0, 0, cv::INTER_NEAREST);  // INTER_AREA gives `image` back
+  auto out = refined.value().run(large);
+  auto working = plain.value().run(image);
+  ASSERT_TRUE(out.ok() && working.ok());
+  cv::Mat guide;
+  image.convertTo(guide, CV_32F, 1.0 / 255);
+  std::vector<cv::Mat> p = working->probabilities;
+  Segmenter::refineEdges(p, guide, 3, 1e-3);
+  double worst = 0;
+  for (std::size_t c = 0; c < 3; ++c) {
+    cv::Mat expected;
+    cv::resize(p[c], expected, large.size(), 0, 0, cv::INTER_LINEAR);
+    worst = std::max(worst, cv::norm(out->probabilities[c], expected, cv::NORM_INF));
+  }
+  EXPECT_LT(worst, 1e-5);
+  // Not the full-resolution refinement (the radius doubled on the large image).
+  refined.value().setEdgeRefinement({3, 1e-3, false});
+  auto full = refined.value().run(large);
+  ASSERT_TRUE(full.ok());
+  EXPECT_GT(cv::norm(full->probabilities[1], out->probabilities[1], cv::NORM_INF), 1e-3);
 }
 
 TEST(Segmenter, MasksThresholdAndDropSmallBlobs) {

@@ -74,6 +74,15 @@ TEST(ShippedModels, RockSandTubeOnUnseenSyntheticDepots) {
   // A slice (8 captures) of the recorded test set: same generator, seed and settings.
   expectScores(m.seg, folder(kTestData + "/depot_unseen"), m.meta["test"]["depot_unseen"]["iou"], 0.05,
                "unseen synthetic depots");
+  // The edge refinement at the working width draws the tube and the rocks' outlines closer.
+  ASSERT_GT(m.seg.edgeRefinement().radius, 0);
+  ASSERT_TRUE(m.seg.edgeRefinement().at_working_width);
+  const Confusion refined = score(m.seg, folder(kTestData + "/depot_unseen"));
+  m.seg.setEdgeRefinement({});
+  const Confusion coarse = score(m.seg, folder(kTestData + "/depot_unseen"));
+  std::printf("unseen synthetic depots: IoU rock %.4f tube %.4f edge-refined, %.4f %.4f without\n", refined.iou(1),
+              refined.iou(2), coarse.iou(1), coarse.iou(2));
+  EXPECT_GT(refined.iou(1) + refined.iou(2), coarse.iou(1) + coarse.iou(2) + 0.01);
 }
 
 TEST(ShippedModels, RockSandOnTheRealAi4MarsHeldOutFold) {
