@@ -549,6 +549,15 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
       ${PP_SOURCE_DIR}/scripts/segmentation_models.py
     COMMENT "Training a tiny segmentation model (the training script for two steps)")
+  # The shipped rock network's architecture and schedule (models/README.md), also two steps.
+  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny_unet.onnx
+    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube --arch unet
+      --width 0.1875 --lr 1e-3 --lr-schedule cosine --data ${PP_TEST_DEPOT} --balance-sources --input-width 244
+      --crop 96x64 --epochs 2 --max-steps 2 --threads 1
+      --out ${PP_TEST_MODEL}/tiny_unet.onnx --check ${PP_TEST_MODEL}/check_unet > ${PP_TEST_MODEL}_unet.log 2>&1
+    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
+      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
+    COMMENT "Training a tiny U-Net segmentation model (the training script for two steps)")
   add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny_sky.onnx
     COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task sky_terrain
       --data ${CMAKE_BINARY_DIR}/test_data/horizons_unseen --folds 3 --input-width 160 --crop 128x96 --epochs 1
@@ -556,7 +565,8 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS ${CMAKE_BINARY_DIR}/test_data/horizons_unseen/index.csv ${PP_SOURCE_DIR}/scripts/train_segmentation.py
       ${PP_SOURCE_DIR}/scripts/segmentation_models.py
     COMMENT "Training a tiny sky / terrain model (the training script for two steps)")
-  add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx ${PP_TEST_MODEL}/tiny_sky.onnx)
+  add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx ${PP_TEST_MODEL}/tiny_unet.onnx
+    ${PP_TEST_MODEL}/tiny_sky.onnx)
   catkin_add_gtest(test_segmentation
     test/unit/segmentation/test_evaluation.cpp
     test/unit/segmentation/test_segmenter.cpp

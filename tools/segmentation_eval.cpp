@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
   cli.option("edge-radius", edge_radius,
              "edge refinement's radius in working-width pixels, over the model's (0: none)");
   cli.option("edge-eps", edge_eps, "edge refinement's eps, over the model's");
+  std::string edge_at;
+  cli.option("edge-at", edge_at,
+             "where the edge refinement filters, over the model's: working (before the resize to the image) or "
+             "full (after it)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   auto fail = [&cli](const std::string& what, int code) { return cli.fail(what, code); };
   auto segmenter = seg::Segmenter::load(model);
@@ -48,6 +52,10 @@ int main(int argc, char** argv) {
   seg::Segmenter::EdgeRefinement refinement = raw ? seg::Segmenter::EdgeRefinement{} : segmenter->edgeRefinement();
   if (cli.given("edge-radius")) refinement.radius = edge_radius;
   if (cli.given("edge-eps")) refinement.eps = edge_eps;
+  if (cli.given("edge-at")) {
+    if (edge_at != "working" && edge_at != "full") return fail("--edge-at must be working or full, not " + edge_at, 2);
+    refinement.at_working_width = edge_at == "working";
+  }
   if (!refinement.usable()) return fail("need --edge-radius >= 0 and --edge-eps > 0", 2);
   segmenter.value().setEdgeRefinement(refinement);
   auto listed = seg::labelledFolder(data, folds, fold);

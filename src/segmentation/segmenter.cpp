@@ -99,8 +99,11 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
   }
   Output result;
   const cv::Rect crop(0, 0, grey.cols, grey.rows);
-  for (int c = 0; c < out.size[1]; ++c)
-    result.probabilities.push_back(cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop).clone());
+  for (int c = 0; c < out.size[1]; ++c) {
+    const cv::Mat p = cv::Mat(out.size[2], out.size[3], CV_32F, out.ptr<float>(0, c))(crop);
+    // A view of the network's output is enough when the resize below copies it anyway.
+    result.probabilities.push_back(resize ? p : p.clone());
+  }
   const bool refine = refinement_.radius > 0;
   if (refine && (refinement_.at_working_width || !resize))
     refineEdges(result.probabilities, grey, refinement_.radius, refinement_.eps);

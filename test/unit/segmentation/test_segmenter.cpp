@@ -18,25 +18,24 @@ namespace {
 const std::string kModel = std::string(PP_TEST_MODEL_DIR) + "/tiny.onnx";
 const std::string kCheck = std::string(PP_TEST_MODEL_DIR) + "/check";
 
-}  // namespace
-
-TEST(Segmenter, ReproducesTheTrainingScriptsOutput) {
-  auto seg = Segmenter::load(kModel);
+// OpenCV's dnn gives, within float rounding, the probabilities the script wrote beside its model.
+void expectTheScriptsOutput(const std::string& model, const std::string& check, cv::Size stride) {
+  auto seg = Segmenter::load(model);
   ASSERT_TRUE(seg.ok()) << seg.error();
   EXPECT_EQ(seg->classes(), (std::vector<std::string>{"sand", "rock", "tube"}));
-  EXPECT_EQ(seg->stride(), cv::Size(24, 16));
+  EXPECT_EQ(seg->stride(), stride);
   // The script writes the rock network's edge refinement into its YAML; its check is the network's.
   EXPECT_GT(seg->edgeRefinement().radius, 0);
   EXPECT_TRUE(seg->edgeRefinement().at_working_width);
   seg.value().setEdgeRefinement({});
-  const cv::Mat input = cv::imread(kCheck + "/input.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat input = cv::imread(check + "/input.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(input.empty());
-  std::ifstream shape_file(kCheck + "/output.txt");
+  std::ifstream shape_file(check + "/output.txt");
   int n, c, h, w;
   shape_file >> n >> c >> h >> w;
   ASSERT_EQ(c, 3);
   std::vector<float> expected(static_cast<std::size_t>(c) * h * w);
-  std::ifstream(kCheck + "/output.f32", std::ios::binary)
+  std::ifstream(check + "/output.f32", std::ios::binary)
       .read(reinterpret_cast<char*>(expected.data()), static_cast<std::streamsize>(expected.size() * sizeof(float)));
   auto out = seg.value().run(input);
   ASSERT_TRUE(out.ok()) << out.error();
@@ -49,6 +48,16 @@ TEST(Segmenter, ReproducesTheTrainingScriptsOutput) {
         worst = std::max(worst, std::abs(static_cast<double>(out->probabilities[k].at<float>(y, x)) -
                                          expected[(static_cast<std::size_t>(k) * h + y) * w + x]));
   EXPECT_LT(worst, 1e-4);
+}
+
+}  // namespace
+
+TEST(Segmenter, ReproducesTheTrainingScriptsOutput) { expectTheScriptsOutput(kModel, kCheck, cv::Size(24, 16)); }
+
+// The shipped rock model's architecture (a U-Net, stride 32), trained by the same script.
+TEST(Segmenter, ReproducesTheTrainingScriptsUNet) {
+  const std::string dir(PP_TEST_MODEL_DIR);
+  expectTheScriptsOutput(dir + "/tiny_unet.onnx", dir + "/check_unet", cv::Size(32, 32));
 }
 
 TEST(Segmenter, AnySizeAndColourGivesNormalisedProbabilities) {
