@@ -10,53 +10,54 @@ stride:
 - 32
 top_connected: []
 edge_refinement:
-  radius: 3
+  radius: 2
   eps: 0.0003
   at_working_width: true
 input_width: 612
 command: train_segmentation.py --task rock_sand_tube --arch unet --width 0.1875 --crop
   256x256 --lr 1e-3 --lr-schedule cosine --repeat-real 4 --balance-sources --data
-  depot_train --data /work/shared/data/ai4mars_msl_train150 --test depot_unseen --epochs
-  100 --patience 100 --threads 1 --out /tmp/seg/E/rock_sand_tube.onnx
+  /work/shared/data/ai4mars_msl_train150 --test depot_unseen --threads 1 --data depot_train
+  --data depot_s14 --data depot_s15 --data depot_s16 --data depot_s17 --epochs 70
+  --patience 70 --out H/rock_sand_tube.onnx
 val_folders: []
 seed: 1
 folds: 8
 fold: 0
-best_epoch: 85
-epochs_run: 100
+best_epoch: 54
+epochs_run: 70
 prior_exponents:
   sand: 0.0
-  rock: 0.25
+  rock: 0.5
   tube: 1.0
 validation:
   all:
-    accuracy: 0.9267941823166567
+    accuracy: 0.9446269685442892
     iou:
-      sand: 0.9593
-      rock: 0.7229
-      tube: 0.7023
-    pixel_accuracy: 0.9632
-  world:
-    accuracy: 0.9532102863553243
-    iou:
-      sand: 0.9813
-      rock: 0.8281
-      tube: 0.7025
-    pixel_accuracy: 0.9828
+      sand: 0.9731
+      rock: 0.743
+      tube: 0.7999
+    pixel_accuracy: 0.9751
   ai4mars:
-    accuracy: 0.7447127376837012
+    accuracy: 0.6670865307123365
     iou:
-      sand: 0.8767
-      rock: 0.5885
+      sand: 0.8255
+      rock: 0.4141
       tube: 0.0
-    pixel_accuracy: 0.8952
+    pixel_accuracy: 0.8447
+  world:
+    accuracy: 0.9726002646030739
+    iou:
+      sand: 0.9867
+      rock: 0.8504
+      tube: 0.7999
+    pixel_accuracy: 0.9876
 test:
   depot_unseen:
-    accuracy: 0.9529206221477985
+    accuracy: 0.9711633812525299
     iou:
-      sand: 0.9905
-      rock: 0.8613
-      tube: 0.6535
-    pixel_accuracy: 0.9909
-training_images: 874
-validation_images: 69
+      sand: 0.9923
+      rock: 0.8826
+      tube: 0.7693
+    pixel_accuracy: 0.9927
+training_images: 1574
+validation_images: 169

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Renders the synthetic training and test sets and trains the two shipped segmentation models
 # (models/rock_sand_tube.onnx, models/sky_terrain.onnx) exactly as models/README.md records.
-# Deterministic given the seeds; about 55 min on 2 cores (both trainings run side by side).
+# Deterministic given the seeds; about 100 min on 2 cores (both trainings run side by side).
 #   usage: bash scripts/train_models.sh DEVEL_LIB_DIR WORK_DIR [SHARED_DATA_DIR] [MODELS_DIR]
 #   (make build first; SHARED_DATA_DIR defaults to ../shared/data beside the repository)
 set -euo pipefail
@@ -19,9 +19,14 @@ for d in "$shared/ai4mars_msl_train150" "$shared/marsscapes_137_1"; do
 done
 mkdir -p "$work" "$models"
 
-# Depots: training scenes (seed 11) and unseen test scenes (seed 12), 612x512.
+# Depots: training scenes (seeds 11, 14-17) and unseen test scenes (seed 12), 612x512.
 [[ -f $work/depot_train/index.yaml ]] || "$bin/world_capture_grid" --out "$work/depot_train" --seed 11 \
   --scale 0.25 --angles 0,40,80,120,160 --no-depth --quiet
+for scene in "14 10,90,170" "15 30,110,150" "16 50,130" "17 70,180"; do
+  read -r seed angles <<< "$scene"
+  [[ -f $work/depot_s$seed/index.yaml ]] || "$bin/world_capture_grid" --out "$work/depot_s$seed" --seed "$seed" \
+    --scale 0.25 --angles "$angles" --no-depth --quiet
+done
 [[ -f $work/depot_unseen/index.yaml ]] || "$bin/world_capture_grid" --out "$work/depot_unseen" --seed 12 \
   --scale 0.25 --angles 20,100,180 --lights all,west --no-depth --quiet
 # Horizons: training sites (seeds 21-24) and unseen test sites (seeds 41-42).
@@ -32,8 +37,9 @@ mkdir -p "$work" "$models"
 
 train=(/usr/bin/python3 "$here/train_segmentation.py" --threads 1)
 "${train[@]}" --task rock_sand_tube --arch unet --width 0.1875 --crop 256x256 --lr 1e-3 --lr-schedule cosine \
-  --repeat-real 4 --balance-sources --data "$work/depot_train" --data "$shared/ai4mars_msl_train150" \
-  --test "$work/depot_unseen" --epochs 100 --patience 100 --out "$models/rock_sand_tube.onnx" \
+  --repeat-real 4 --balance-sources --data "$shared/ai4mars_msl_train150" --test "$work/depot_unseen" \
+  --data "$work/depot_train" --data "$work/depot_s14" --data "$work/depot_s15" --data "$work/depot_s16" \
+  --data "$work/depot_s17" --epochs 70 --patience 70 --out "$models/rock_sand_tube.onnx" \
   > "$work/rock_sand_tube.log" 2>&1 &
 "${train[@]}" --task sky_terrain --data "$work/horizons_train" --test "$work/horizons_unseen" \
   --test "$shared/marsscapes_137_1" --input-width 306 --crop 288x224 --lr 1e-3 --epochs 30 --patience 8 \

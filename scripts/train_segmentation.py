@@ -39,7 +39,7 @@ TASKS = {
     # neither trained nor tested on: depots of seed 13, horizon views of seed 31. The scores this
     # script writes are the network's without it.
     "rock_sand_tube": {"classes": ["sand", "rock", "tube"],
-                       "edge_refinement": {"radius": 3, "eps": 3e-4, "at_working_width": True}},
+                       "edge_refinement": {"radius": 2, "eps": 3e-4, "at_working_width": True}},
     # top_connected: classes kept only where they reach the image's top row (the C++ Segmenter
     # applies the same after the network, from the model's YAML).
     "sky_terrain": {"classes": ["terrain", "sky"], "top_connected": ["sky"],
