@@ -540,31 +540,25 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Rendering a slice of the unseen test horizons")
   add_custom_target(pp_test_slices DEPENDS ${PP_TEST_DATA}/depot_unseen/index.yaml
     ${PP_TEST_DATA}/horizons_unseen/index.csv)
-  # A segmentation model made by the training script: two Adam steps on the test depot.
+  # Segmentation models made by the training script in two Adam steps, each logged beside it:
+  # pp_tiny_model(<name> <labelled folder's index file> <script arguments...>).
   set(PP_TEST_MODEL ${CMAKE_BINARY_DIR}/test_data/segmentation)
-  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny.onnx
-    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube --arch table1
-      --data ${PP_TEST_DEPOT} --balance-sources --input-width 244 --crop 96x64 --epochs 2 --max-steps 2 --threads 1
-      --out ${PP_TEST_MODEL}/tiny.onnx --check ${PP_TEST_MODEL}/check > ${PP_TEST_MODEL}.log 2>&1
-    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
-      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
-    COMMENT "Training a tiny segmentation model (the training script for two steps)")
-  # The shipped rock network's architecture and schedule (models/README.md), also two steps.
-  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny_unet.onnx
-    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task rock_sand_tube --arch unet
-      --width 0.1875 --lr 1e-3 --lr-schedule cosine --data ${PP_TEST_DEPOT} --balance-sources --input-width 244
-      --crop 96x64 --epochs 2 --max-steps 2 --threads 1
-      --out ${PP_TEST_MODEL}/tiny_unet.onnx --check ${PP_TEST_MODEL}/check_unet > ${PP_TEST_MODEL}_unet.log 2>&1
-    DEPENDS ${PP_TEST_DEPOT}/index.yaml ${PP_SOURCE_DIR}/scripts/train_segmentation.py
-      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
-    COMMENT "Training a tiny U-Net segmentation model (the training script for two steps)")
-  add_custom_command(OUTPUT ${PP_TEST_MODEL}/tiny_sky.onnx
-    COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py --task sky_terrain
-      --data ${CMAKE_BINARY_DIR}/test_data/horizons_unseen --folds 3 --input-width 160 --crop 128x96 --epochs 1
-      --max-steps 2 --threads 1 --out ${PP_TEST_MODEL}/tiny_sky.onnx > ${PP_TEST_MODEL}_sky.log 2>&1
-    DEPENDS ${CMAKE_BINARY_DIR}/test_data/horizons_unseen/index.csv ${PP_SOURCE_DIR}/scripts/train_segmentation.py
-      ${PP_SOURCE_DIR}/scripts/segmentation_models.py
-    COMMENT "Training a tiny sky / terrain model (the training script for two steps)")
+  function(pp_tiny_model name index)
+    add_custom_command(OUTPUT ${PP_TEST_MODEL}/${name}.onnx
+      COMMAND /usr/bin/python3 ${PP_SOURCE_DIR}/scripts/train_segmentation.py ${ARGN} --max-steps 2 --threads 1
+        --out ${PP_TEST_MODEL}/${name}.onnx > ${PP_TEST_MODEL}_${name}.log 2>&1
+      DEPENDS ${index} ${PP_SOURCE_DIR}/scripts/train_segmentation.py ${PP_SOURCE_DIR}/scripts/segmentation_models.py
+      COMMENT "Training the test model ${name} (the training script for two steps)")
+  endfunction()
+  # The paper's Table 1 network, and the shipped rock network's architecture and schedule
+  # (models/README.md), on the test depot; the sky network on the test horizons.
+  pp_tiny_model(tiny ${PP_TEST_DEPOT}/index.yaml --task rock_sand_tube --arch table1 --data ${PP_TEST_DEPOT}
+    --balance-sources --input-width 244 --crop 96x64 --epochs 2 --check ${PP_TEST_MODEL}/check)
+  pp_tiny_model(tiny_unet ${PP_TEST_DEPOT}/index.yaml --task rock_sand_tube --arch unet --width 0.1875 --lr 1e-3
+    --lr-schedule cosine --data ${PP_TEST_DEPOT} --balance-sources --input-width 244 --crop 96x64 --epochs 2
+    --check ${PP_TEST_MODEL}/check_unet)
+  pp_tiny_model(tiny_sky ${CMAKE_BINARY_DIR}/test_data/horizons_unseen/index.csv --task sky_terrain
+    --data ${CMAKE_BINARY_DIR}/test_data/horizons_unseen --folds 3 --input-width 160 --crop 128x96 --epochs 1)
   add_custom_target(pp_test_model DEPENDS ${PP_TEST_MODEL}/tiny.onnx ${PP_TEST_MODEL}/tiny_unet.onnx
     ${PP_TEST_MODEL}/tiny_sky.onnx)
   catkin_add_gtest(test_segmentation

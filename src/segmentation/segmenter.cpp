@@ -105,12 +105,12 @@ Result<Segmenter::Output> Segmenter::run(const cv::Mat& image) {
     result.probabilities.push_back(resize ? p : p.clone());
   }
   const bool refine = refinement_.radius > 0;
-  if (refine && (refinement_.at_working_width || !resize))
-    refineEdges(result.probabilities, grey, refinement_.radius, refinement_.eps);
+  const bool refine_at_working_width = refine && (refinement_.at_working_width || !resize);
+  if (refine_at_working_width) refineEdges(result.probabilities, grey, refinement_.radius, refinement_.eps);
   // Bilinear weights are the same for every class: the probabilities still sum to 1.
   if (resize)
     for (cv::Mat& p : result.probabilities) cv::resize(p, p, image.size(), 0, 0, cv::INTER_LINEAR);
-  if (refine && !refinement_.at_working_width && resize)
+  if (refine && !refine_at_working_width)
     refineEdges(result.probabilities, guide,
                 std::max(1, cvRound(refinement_.radius * static_cast<double>(image.cols) / grey.cols)),
                 refinement_.eps);
